@@ -8,6 +8,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 option(QUASAR_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
+# Distributed rendering over MPI (docs/distributed.md). Off by default: the
+# README's commands build without it; scripts/test.sh also builds build-mpi/.
+option(QUASAR_MPI "Build quasar with MPI (Open MPI) for mpirun -np K quasar render" OFF)
 
 find_package(OpenCL REQUIRED)
 find_package(embree 3 REQUIRED)
@@ -51,6 +54,13 @@ add_custom_command(
 
 file(GLOB_RECURSE QUASAR_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
 list(FILTER QUASAR_HOST_SOURCES EXCLUDE REGEX "host/cli/main\\.cpp$")
+# One of the two Comm implementations (host/dist/comm.h).
+if(QUASAR_MPI)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+  list(FILTER QUASAR_HOST_SOURCES EXCLUDE REGEX "host/dist/comm_local\\.cpp$")
+else()
+  list(FILTER QUASAR_HOST_SOURCES EXCLUDE REGEX "host/dist/comm_mpi\\.cpp$")
+endif()
 add_library(quasar_core STATIC ${QUASAR_HOST_SOURCES} ${EMBED_OUT})
 target_include_directories(quasar_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/host
                            ${RANDOM123_INCLUDE_DIR} ${NANOFLANN_INCLUDE_DIR})
@@ -60,6 +70,10 @@ target_compile_definitions(quasar_core PUBLIC
 target_compile_options(quasar_core PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-unused-function)
 target_link_libraries(quasar_core PUBLIC OpenCL::OpenCL embree TBB::tbb OpenSSL::Crypto
   nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader assimp::assimp OpenImageIO::OpenImageIO Threads::Threads)
+if(QUASAR_MPI)
+  target_link_libraries(quasar_core PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(quasar_core PUBLIC QUASAR_MPI=1)
+endif()
 
 add_executable(quasar host/cli/main.cpp)
 target_link_libraries(quasar PRIVATE quasar_core)
@@ -68,12 +82,19 @@ set_target_properties(quasar PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_
 # ---- Tests, by layer (style.md pattern 7) -----------------------------------
 enable_testing()
 include(GoogleTest)
-foreach(layer cpu device render)
+set(TEST_LAYERS cpu device render)
+if(QUASAR_MPI)
+  list(APPEND TEST_LAYERS mpi)  # tests/mpi: mpirun -np 2 runs of this build's quasar
+endif()
+foreach(layer ${TEST_LAYERS})
   file(GLOB LAYER_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*.cpp)
   if(LAYER_TESTS)
     add_executable(test_${layer} ${LAYER_TESTS})
     target_link_libraries(test_${layer} PRIVATE quasar_core GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${layer} PRIVATE QUASAR_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    if(QUASAR_MPI)
+      target_compile_definitions(test_${layer} PRIVATE QUASAR_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    endif()
     gtest_discover_tests(test_${layer} PROPERTIES LABELS ${layer} DISCOVERY_TIMEOUT 120
                          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
   endif()

@@ -91,7 +91,7 @@ static std::string lower(std::string s) {
   return s;
 }
 
-DeviceInfo select_device(const std::string& sel) {
+DeviceInfo select_device(const std::string& sel, int local_rank) {
   auto devs = list_devices();
   if (devs.empty())
     throw ClError("no OpenCL device found: install an OpenCL driver (scripts/setup.sh installs PoCL), "
@@ -102,8 +102,12 @@ DeviceInfo select_device(const std::string& sel) {
     return ss.str();
   };
   if (sel.empty()) {
+    // The processes of a distributed render on one node take the GPUs in
+    // turn (docs/distributed.md); they share the CPU device.
+    std::vector<const DeviceInfo*> gpus;
     for (auto& d : devs)
-      if (d.type & CL_DEVICE_TYPE_GPU) return d;
+      if (d.type & CL_DEVICE_TYPE_GPU) gpus.push_back(&d);
+    if (!gpus.empty()) return *gpus[(size_t)std::max(local_rank, 0) % gpus.size()];
     for (auto& d : devs)
       if (d.type & CL_DEVICE_TYPE_CPU) return d;
     return devs[0];

@@ -36,10 +36,12 @@ struct DeviceInfo {
 // Every device of every platform; empty when no platform is installed.
 std::vector<DeviceInfo> list_devices();
 
-// `sel`: "" = the first GPU if any, else the first CPU device; a number = the
-// index in list_devices(); otherwise a case-insensitive substring of the
-// device or platform name. Throws ClError listing the devices when nothing matches.
-DeviceInfo select_device(const std::string& sel);
+// `sel`: "" = a GPU if any (GPU number local_rank modulo their count, so
+// that the ranks of an MPI job on one node spread over its GPUs), else the
+// first CPU device; a number = the index in list_devices(); otherwise a
+// case-insensitive substring of the device or platform name. Throws ClError
+// listing the devices when nothing matches.
+DeviceInfo select_device(const std::string& sel, int local_rank = 0);
 
 // What a program build did (for --stats, tests and the benchmark).
 struct BuildReport {

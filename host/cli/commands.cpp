@@ -6,6 +6,7 @@
 #include <exception>
 
 #include "cli/cli_common.h"
+#include "dist/comm.h"
 #include "render/render_job.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -15,6 +16,7 @@ namespace quasar {
 int cmd_render(const RenderOptions& opt) {
   JobResult r = run_render_job(opt);
   if (r.interrupted) {
+    if (!Comm::root()) return 128 + g_interrupt_signal.load();  // rank 0 reports
     std::fprintf(stderr, "interrupted by signal %d: wrote the image so far (%lld spp) to %s\n",
                  g_interrupt_signal.load(), (long long)r.film.samples, opt.out.c_str());
     return 128 + g_interrupt_signal.load();
@@ -55,7 +57,7 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
   sub->add_flag("--quiet", o.quiet, "no progress output");
   sub->add_option("--log", o.log, "json: one JSON record per pass on stdout")->check(CLI::IsMember({"json"}));
   sub->add_option("--checkpoint", o.checkpoint, "write the accumulation state to this file periodically");
-  sub->add_option("--checkpoint-every", o.checkpoint_every, "seconds between checkpoints");
+  sub->add_option("--checkpoint-every", o.checkpoint_every, "seconds between checkpoints (in an MPI run also between reductions to rank 0)");
   sub->add_option("--resume", o.resume, "continue from a checkpoint");
 }
 
@@ -97,6 +99,8 @@ int cli_main(int argc, char** argv) {
     if (*check) return cmd_check_devices(cd_scene, cd_spp, cd_verbose, cd_device);
     if (compare.app && *compare.app) return compare.run();
     if (aov.app && *aov.app) return aov.run();
+  } catch (const RankStopped&) {
+    return 1;  // rank 0 has reported the error (render_job.h)
   } catch (const SceneError& e) {
     std::fprintf(stderr, "error: %s\n", e.what());
     return 2;

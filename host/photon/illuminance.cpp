@@ -2,6 +2,7 @@
 
 #include <tbb/parallel_for.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <fstream>
 #include <stdexcept>
@@ -22,6 +23,20 @@ IlluminanceMaps::IlluminanceMaps(const Scene& scene, const DeviceScene& dev)
     for (int t = sensors_[i].first_prim; t < sensors_[i].first_prim + sensors_[i].prim_count; ++t)
       sensor_of_[t] = (int)i;
   probe_ = 1e-4f * dev.radius;
+}
+
+std::vector<double> IlluminanceMaps::sums() const {
+  std::vector<double> s = flux_;
+  s.push_back((double)passes_);
+  return s;
+}
+
+void IlluminanceMaps::set_sums(const std::vector<double>& sums) {
+  if (sums.size() != flux_.size() + 1)
+    throw std::invalid_argument("IlluminanceMaps::set_sums: " + std::to_string(sums.size()) + " values, expected " +
+                                std::to_string(flux_.size() + 1));
+  std::copy(sums.begin(), sums.end() - 1, flux_.begin());
+  passes_ = (long long)sums.back();
 }
 
 void IlluminanceMaps::add_pass(std::vector<Photon>& photons, bool keep_direct) {

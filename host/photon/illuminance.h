@@ -33,6 +33,12 @@ class IlluminanceMaps {
   double mean_luminance(size_t i) const;  // area-weighted
   const std::vector<SensorMesh>& sensors() const { return sensors_; }
 
+  // The accumulators (flux per scene triangle, RGB, then the pass count as a
+  // double), for the reduction of a distributed render; set_sums replaces
+  // them with the reduced ones.
+  std::vector<double> sums() const;
+  void set_sums(const std::vector<double>& sums);
+
   // Writes STEM.<sensor>.illuminance.csv and .exr for every sensor.
   void write(const std::string& stem) const;
 

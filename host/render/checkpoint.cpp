@@ -117,6 +117,7 @@ void write_checkpoint(const std::string& path, const nlohmann::json& header, con
   put<int64_t>(out, film.samples);
   put<int64_t>(out, film.passes);
   put<int64_t>(out, film.bad_samples);
+  put<int64_t>(out, film.next_pass);
   put<uint64_t>(out, film.sum.size());
   out.append(reinterpret_cast<const char*>(film.sum.data()), film.sum.size() * sizeof(double));
   out += sha256(out.data(), out.size());
@@ -157,8 +158,8 @@ Checkpoint read_checkpoint(const std::string& path) {
     throw CheckpointError(path + ": not a quasar checkpoint (wrong magic)");
   Reader r{data, path, 8};
   const uint32_t version = r.get<uint32_t>("format version");
-  if (version != kCheckpointVersion)
-    throw CheckpointError(path + ": checkpoint format version " + std::to_string(version) + ", this quasar reads " +
+  if (version < 1 || version > kCheckpointVersion)
+    throw CheckpointError(path + ": checkpoint format version " + std::to_string(version) + ", this quasar reads 1 to " +
                           std::to_string(kCheckpointVersion));
   const uint32_t hlen = r.get<uint32_t>("header length");
   if (hlen > kMaxHeader || hlen > data.size() - r.pos)
@@ -178,10 +179,11 @@ Checkpoint read_checkpoint(const std::string& path) {
   film.samples = r.get<int64_t>("sample count");
   film.passes = r.get<int64_t>("pass count");
   film.bad_samples = r.get<int64_t>("bad-sample count");
+  film.next_pass = version >= 2 ? r.get<int64_t>("next pass index") : film.passes;
   const uint64_t n = r.get<uint64_t>("sum count");
   if (film.width <= 0 || film.height <= 0 || film.width > kMaxSide || film.height > kMaxSide ||
       n != (uint64_t)film.width * film.height * LAYER_COUNT * 3 || film.samples < 0 || film.passes < 0 ||
-      film.bad_samples < 0)
+      film.bad_samples < 0 || film.next_pass < film.passes)
     throw CheckpointError(path + ": corrupt checkpoint (film " + std::to_string(film.width) + " x " +
                           std::to_string(film.height) + ", " + std::to_string(n) + " sums, " +
                           std::to_string(film.samples) + " samples)");

@@ -11,6 +11,7 @@
 //             settings, ..., quasar version)
 //   i32 x2    width, height
 //   i64 x3    samples, passes, bad_samples
+//   i64       next_pass (format 2 on; a format-1 file's is its pass count)
 //   u64       N = width * height * LAYER_COUNT * 3, then N doubles: Film::sum
 //   32 bytes  SHA-256 of every byte before it
 // It is written to PATH.tmp, fsync'ed, renamed over PATH and the folder
@@ -27,7 +28,7 @@
 
 namespace quasar {
 
-constexpr unsigned kCheckpointVersion = 1;
+constexpr unsigned kCheckpointVersion = 2;  // written; 1 and 2 are read
 
 // A checkpoint that cannot be read or does not fit the render: what() names
 // the file and what is wrong.

@@ -7,8 +7,11 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <memory>
 
 #include "cl/runtime.h"
+#include "dist/comm.h"
+#include "dist/film_reduce.h"
 #include "image/image_io.h"
 #include "render/checkpoint.h"
 #include "render/render_log.h"
@@ -63,53 +66,122 @@ std::string join_lines(const std::vector<std::string>& v) {
 
 }  // namespace
 
+namespace {
+
+// Everything a rank builds before its first pass. The scene outlives the
+// renderer that refers to it.
+struct Setup {
+  std::unique_ptr<Scene> scene;
+  int width = 0, height = 0;
+  nlohmann::json header;  // checkpoint header (rank 0, with --checkpoint or --resume)
+  Checkpoint resumed;     // rank 0, with --resume
+  DeviceInfo dev;
+  std::unique_ptr<ClContext> cl;
+  std::unique_ptr<Renderer> r;
+};
+
+void set_up(const RenderOptions& opt, Setup& s) {
+  s.scene = std::make_unique<Scene>(load_scene(opt.scene));
+  // The film's resolution: the scene camera's unless --width/--height override it (as in Renderer).
+  s.width = opt.width > 0 ? opt.width : s.scene->camera.width;
+  s.height = opt.height > 0 ? opt.height : s.scene->camera.height;
+  // Checkpoint header and resume check before the (slow) kernel builds;
+  // only rank 0 reads and writes checkpoints.
+  if (Comm::root() && (!opt.checkpoint.empty() || !opt.resume.empty()))
+    s.header = checkpoint_header(opt, s.width, s.height);
+  if (Comm::root() && !opt.resume.empty()) {
+    s.resumed = read_checkpoint(opt.resume);
+    std::vector<std::string> diff = checkpoint_mismatches(s.resumed.header, s.header);
+    if (!diff.empty())
+      throw CheckpointError(opt.resume + ": the checkpoint is of a different render; differences:" + join_lines(diff));
+    if (s.resumed.film.width != s.width || s.resumed.film.height != s.height)
+      throw CheckpointError(opt.resume + ": film is " + std::to_string(s.resumed.film.width) + " x " +
+                            std::to_string(s.resumed.film.height) + ", the scene renders " + std::to_string(s.width) +
+                            " x " + std::to_string(s.height));
+    if (s.resumed.header.value("scene", std::string()) != opt.scene)
+      std::fprintf(stderr, "note: checkpoint was made from %s (same contents as %s)\n",
+                   s.resumed.header.value("scene", std::string()).c_str(), opt.scene.c_str());
+  }
+  s.dev = select_device(opt.device, Comm::local_rank());
+  s.cl = std::make_unique<ClContext>(s.dev);
+  s.r = std::make_unique<Renderer>(*s.scene, *s.cl, opt);
+}
+
+std::string describe_rank(int rank) {
+  return "rank " + std::to_string(rank) + " of " + std::to_string(Comm::size());
+}
+
+// set_up on every rank. One rank's failure (a device it cannot open, a
+// scene it cannot read) stops every rank before the first pass: rank 0
+// names each failing rank, its node and its error.
+void set_up_everywhere(const RenderOptions& opt, Setup& s) {
+  if (!Comm::distributed()) {
+    set_up(opt, s);
+    return;
+  }
+  std::string mine;
+  std::exception_ptr error;
+  try {
+    set_up(opt, s);
+  } catch (const std::exception& e) {
+    mine = describe_rank(Comm::rank()) + " (" + Comm::node_name() + "): " + e.what();
+    error = std::current_exception();
+  }
+  std::vector<std::string> all = Comm::all_gather(mine);
+  std::string lines;
+  for (auto& m : all)
+    if (!m.empty()) lines += "\n  " + m;
+  if (lines.empty()) return;
+  if (!Comm::root()) throw RankStopped("stopped: " + lines);
+  throw std::runtime_error("the distributed render stopped before its first pass:" + lines);
+}
+
+}  // namespace
+
 JobResult run_render_job(const RenderOptions& opt) {
   auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
-  Scene scene = load_scene(opt.scene);
-  // The film's resolution: the scene camera's unless --width/--height override it (as in Renderer).
-  const int width = opt.width > 0 ? opt.width : scene.camera.width;
-  const int height = opt.height > 0 ? opt.height : scene.camera.height;
-
-  // Checkpoint header and resume check before the (slow) kernel builds.
-  nlohmann::json header;
-  Checkpoint resumed;
-  if (!opt.checkpoint.empty() || !opt.resume.empty()) header = checkpoint_header(opt, width, height);
-  if (!opt.resume.empty()) {
-    resumed = read_checkpoint(opt.resume);
-    std::vector<std::string> diff = checkpoint_mismatches(resumed.header, header);
-    if (!diff.empty())
-      throw CheckpointError(opt.resume + ": the checkpoint is of a different render; differences:" + join_lines(diff));
-    if (resumed.film.width != width || resumed.film.height != height)
-      throw CheckpointError(opt.resume + ": film is " + std::to_string(resumed.film.width) + " x " +
-                            std::to_string(resumed.film.height) + ", the scene renders " + std::to_string(width) +
-                            " x " + std::to_string(height));
-    if (resumed.header.value("scene", std::string()) != opt.scene)
-      std::fprintf(stderr, "note: checkpoint was made from %s (same contents as %s)\n",
-                   resumed.header.value("scene", std::string()).c_str(), opt.scene.c_str());
-  }
-
-  DeviceInfo dev = select_device(opt.device);
-  ClContext cl(dev);
-  Renderer r(scene, cl, opt);
+  const bool dist = Comm::distributed(), root = Comm::root();
+  const int ranks = Comm::size(), rank = Comm::rank();
+  Setup setup;
+  set_up_everywhere(opt, setup);
+  const int width = setup.width, height = setup.height;
+  const Scene& scene = *setup.scene;
+  Renderer& r = *setup.r;
+  ClContext& cl = *setup.cl;
+  const DeviceInfo& dev = setup.dev;
   install_interrupt_handlers();
-  if (!opt.resume.empty()) r.film() = std::move(resumed.film);
+  if (root && !opt.resume.empty()) r.film() = std::move(setup.resumed.film);
 
   RenderOptions o = opt;
+  o.quiet = opt.quiet || !root;  // rank 0 alone reports
   long long target_spp = o.spp;
   if (target_spp <= 0 && o.time_s <= 0) target_spp = scene.render_defaults.value("spp", 16);
   const bool tty = isatty(2) && !o.quiet;
-  const bool json_log = o.log == "json";
+  const bool json_log = o.log == "json" && root;
   const bool photons = o.method == Method::Standard || o.method == Method::QuasiSpecular;
+  // The pass numbers: resumed renders start after the checkpoint's, and
+  // rank k takes base + k, base + k + K, ... (docs/distributed.md).
+  long long resume_info[2] = {r.film().samples, r.film().next_pass};
+  Comm::broadcast(resume_info, 2);
+  const long long start_samples = resume_info[0], base_pass = resume_info[1];
+  const long long my_start_samples = r.film().samples;
+  long long my_passes = -1;  // -1: until the time budget
+  if (target_spp > 0) {
+    const long long total = std::max<long long>(0, (target_spp - start_samples + o.spp_per_pass - 1) / o.spp_per_pass);
+    my_passes = total > rank ? (total - rank + ranks - 1) / ranks : 0;
+  }
   if (!o.quiet) {
     std::fprintf(stderr, "quasar: %s, %d x %d, %zu triangles, method %s", opt.scene.c_str(), width, height,
                  scene.triangle_count(), method_name(o.method));
     if (o.method != Method::PathTrace) std::fprintf(stderr, " bdd %d", o.bdd);
-    std::fprintf(stderr, ", device %s\n", dev.name.c_str());
+    std::fprintf(stderr, ", device %s", dev.name.c_str());
+    if (dist) std::fprintf(stderr, " (rank 0 of %d)", ranks);
+    std::fprintf(stderr, "\n");
   }
   if (!opt.resume.empty() && !o.quiet)
-    std::fprintf(stderr, "resuming %s at pass %lld (%lld spp)\n", opt.resume.c_str(), (long long)r.film().passes,
-                 (long long)r.film().samples);
+    std::fprintf(stderr, "resuming %s at pass %lld (%lld spp)\n", opt.resume.c_str(), (long long)base_pass,
+                 (long long)start_samples);
   if (o.stats) {
     std::fprintf(stderr, "stats: features 0x%x (%s)\n", r.device_scene().features,
                  feature_names(r.device_scene().features).c_str());
@@ -121,29 +193,65 @@ JobResult run_render_job(const RenderOptions& opt) {
     std::fprintf(stderr, "stats: device memory allocated %.2f MiB\n", cl.allocated_bytes() / 1048576.0);
   }
 
+  // The whole job's film: rank 0's own in a single process, the reduction
+  // of every rank's in a distributed one.
+  ReduceStats reduce_stats;
+  IlluminanceMaps* illum = r.illuminance();
+  auto reduce_all = [&]() {
+    std::vector<double> im, im_sum;
+    if (illum) im = illum->sums();
+    Film f = reduce_film(r.film(), &reduce_stats, illum ? &im : nullptr, &im_sum);
+    if (root && illum) illum->set_sums(im_sum);  // rank 0's maps now hold every rank's photons
+    return f;
+  };
+
   JobResult res;
   res.device_name = dev.name;
-  const long long start_samples = r.film().samples;
   const long long fail_pass = test_fail_pass();
+  if (dist) Comm::barrier();  // the time budget starts on every rank together
   double render_t0 = elapsed();
-  double last_print = -1.0, last_pass = 0.0, last_checkpoint = 0.0;
+  double last_print = -1.0, last_pass = 0.0, last_checkpoint = 0.0, last_reduce = 0.0;
+  long long global_spp = start_samples;  // at the last reduction
+  bool finish = false;                   // rank 0 said so (ranks other than 0)
   std::exception_ptr failure;
+  auto save_checkpoint = [&](const Film& f) {
+    // A checkpoint that cannot be written (disk full) does not stop the
+    // render; the previous one is intact and the next attempt may work.
+    try {
+      write_checkpoint(o.checkpoint, setup.header, f);
+    } catch (const CheckpointError& e) {
+      std::fprintf(stderr, "\nwarning: %s\n", e.what());
+    }
+  };
   // Relies on Renderer::run_pass leaving the film untouched when it throws,
   // so that the image written below is the sum of whole passes.
   try {
-    while (true) {
-      long long done = r.film().samples;
+    for (long long k = 0;; ++k) {
       double t = elapsed() - render_t0;
-      if (target_spp > 0 && done >= target_spp) break;
-      if (o.time_s > 0 && (t >= o.time_s || (last_pass > 0 && t + 0.5 * last_pass >= o.time_s))) break;
+      if (dist && !root) {
+        for (Control c; (c = Comm::poll_control()) != Control::None;) {
+          if (c == Control::Reduce) reduce_all();
+          if (c == Control::Finish) finish = true;
+        }
+      }
+      if (my_passes >= 0 && k >= my_passes) break;
+      if (my_passes < 0 && root && (t >= o.time_s || (last_pass > 0 && t + 0.5 * last_pass >= o.time_s))) break;
+      if (my_passes < 0 && finish) break;
       if (g_interrupt_signal.load()) break;
+      if (dist && root && t - last_reduce >= o.checkpoint_every) {
+        Comm::send_control(Control::Reduce);
+        Film g = reduce_all();
+        global_spp = g.samples;
+        if (!o.checkpoint.empty()) save_checkpoint(g);
+        last_reduce = t;
+      }
       if (r.film().passes == fail_pass)
         throw ClError("pass " + std::to_string(fail_pass) + ": simulated device failure (QUASAR_TEST_FAIL_PASS)");
-      PassStats st = r.run_pass();
+      PassStats st = r.run_pass(base_pass + rank + k * ranks);
       last_pass = st.seconds;
       t = elapsed() - render_t0;
       const Film& f = r.film();
-      const long long run_samples = f.samples - start_samples;
+      const long long run_samples = f.samples - my_start_samples;
       PassRecord rec;
       rec.pass = f.passes;
       rec.spp = f.samples;
@@ -151,8 +259,7 @@ JobResult run_render_job(const RenderOptions& opt) {
       rec.photons_per_s = st.photon_seconds > 0 ? st.photons_emitted / st.photon_seconds : 0.0;
       rec.rays_per_s = st.seconds > 0 ? st.rays / (st.seconds - st.photon_seconds) : 0.0;
       rec.elapsed_s = t;
-      rec.eta_s = target_spp > 0 ? t / std::max<long long>(run_samples, 1) * std::max<long long>(target_spp - f.samples, 0)
-                                 : std::max(0.0, o.time_s - t);
+      rec.eta_s = my_passes >= 0 ? t / (double)(k + 1) * (double)(my_passes - k - 1) : std::max(0.0, o.time_s - t);
       rec.radius = photons ? st.radius : 0.0;
       rec.photons_stored = st.photons_stored;
       if (json_log) {
@@ -160,27 +267,54 @@ JobResult run_render_job(const RenderOptions& opt) {
         std::fflush(stdout);
       }
       if (!o.quiet && (tty || t - last_print >= 2.0 || last_print < 0)) {
-        std::fprintf(stderr, "%s%s%s", tty ? "\r" : "", progress_line(rec).c_str(), tty ? "   " : "\n");
+        std::string line = progress_line(rec);
+        if (dist) {
+          line += " | rank 0 of " + std::to_string(ranks);
+          if (reduce_stats.reductions > 0) line += "; all ranks " + std::to_string(global_spp) + " spp at the last reduction";
+        }
+        std::fprintf(stderr, "%s%s%s", tty ? "\r" : "", line.c_str(), tty ? "   " : "\n");
         last_print = t;
       }
-      if (!o.checkpoint.empty() && t - last_checkpoint >= o.checkpoint_every) {
-        // A checkpoint that cannot be written (disk full) does not stop the
-        // render; the previous one is intact and the next attempt may work.
-        try {
-          write_checkpoint(o.checkpoint, header, f);
-        } catch (const CheckpointError& e) {
-          std::fprintf(stderr, "\nwarning: %s\n", e.what());
-        }
+      if (!dist && !o.checkpoint.empty() && t - last_checkpoint >= o.checkpoint_every) {
+        save_checkpoint(f);
         last_checkpoint = t;
       }
     }
   } catch (...) {
     failure = std::current_exception();
   }
+  if (failure && dist) {
+    // The other ranks wait in collectives this rank will not join: the job
+    // ends here; the last checkpoint is what survives (docs/distributed.md).
+    try {
+      std::rethrow_exception(failure);
+    } catch (const std::exception& e) {
+      Comm::abort(std::string(e.what()) + " (the job stops; resume from the last checkpoint)", 1);
+    }
+  }
+  if (dist) {
+    // Rank 0 tells every rank to finish; the others attend the reductions
+    // rank 0 still asks for until then, and all meet in the last one.
+    if (root) Comm::send_control(Control::Finish);
+    while (!root && !finish) {
+      Control c = Comm::wait_control();
+      if (c == Control::Reduce) reduce_all();
+      if (c == Control::Finish) finish = true;
+    }
+  }
   if (tty) std::fprintf(stderr, "\n");
   res.seconds = elapsed() - render_t0;
   res.interrupted = g_interrupt_signal.load() != 0;
-  res.film = r.film();
+  res.film = dist ? reduce_all() : r.film();
+  if (!root) return res;
+  if (dist && !o.quiet)
+    std::fprintf(stderr, "distributed: %d ranks, %lld reductions of %.2f MiB per rank: %.2f ms each reducing "
+                 "(%.3f ms/MiB), %.2f ms each waiting for the slowest rank\n",
+                 ranks, reduce_stats.reductions, reduce_stats.bytes / 1048576.0,
+                 1e3 * reduce_stats.reduce_seconds / std::max<long long>(reduce_stats.reductions, 1),
+                 1e3 * reduce_stats.reduce_seconds / std::max<long long>(reduce_stats.reductions, 1) /
+                     std::max(reduce_stats.bytes / 1048576.0, 1e-12),
+                 1e3 * reduce_stats.wait_seconds / std::max<long long>(reduce_stats.reductions, 1));
   if (res.film.bad_samples > 0)
     std::fprintf(stderr, "warning: %lld non-finite samples were dropped (counted as zero)\n", res.film.bad_samples);
   // Whatever stopped the loop, the passes done are kept: image, then checkpoint.
@@ -202,7 +336,7 @@ JobResult run_render_job(const RenderOptions& opt) {
       std::fprintf(stderr, "no pass completed: no image written\n");
     }
     if (!o.checkpoint.empty() && res.film.passes > 0) {
-      write_checkpoint(o.checkpoint, header, res.film);
+      write_checkpoint(o.checkpoint, setup.header, res.film);
       if (!o.quiet || failure)
         std::fprintf(stderr, "checkpoint %s (pass %lld)\n", o.checkpoint.c_str(), (long long)res.film.passes);
     }

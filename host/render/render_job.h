@@ -2,6 +2,7 @@
 // loop under an spp or time budget with progress, `--log json`, checkpoints and
 // `--resume`, interrupt, and the outputs (docs/production.md).
 #pragma once
+#include <stdexcept>
 #include <string>
 
 #include "render/film.h"
@@ -20,7 +21,17 @@ struct JobResult {
 // methods, the layers EXR. Throws on any error (SceneError, ClError,
 // CheckpointError, ...); an error after the first pass first writes the image
 // of the passes done (and the checkpoint), then propagates.
+// In a distributed render (docs/distributed.md) every rank calls it; rank 0
+// writes the files and returns the whole job's film, the others their own.
 JobResult run_render_job(const RenderOptions& opt);
+
+// Thrown on ranks other than 0 when another rank's error stopped the run
+// before its first pass: rank 0 reports the error; the others exit with
+// status 1 and say nothing.
+class RankStopped : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
 
 // The files written for `out`: the PNG beside it and the layers EXR.
 std::string png_path_for(const std::string& exr);

@@ -266,6 +266,7 @@ void Renderer::camera_pass(long long pass, PassStats& st) {
   film_.add_film(pass_film);
   film_.samples += opt_.spp_per_pass;
   film_.passes += 1;
+  film_.next_pass = std::max(film_.next_pass, pass + 1);
 }
 
 std::vector<float> Renderer::first_hits() {
@@ -285,10 +286,10 @@ std::vector<float> Renderer::first_hits() {
   return out;
 }
 
-PassStats Renderer::run_pass() {
+PassStats Renderer::run_pass(long long index) {
   auto t0 = std::chrono::steady_clock::now();
   PassStats st;
-  st.pass = film_.passes;
+  st.pass = index;
   st.radius = radius_for_pass(st.pass);
   try {
     if (uses_photons(opt_.method)) photon_pass(st.pass, st);

@@ -30,8 +30,11 @@ class Renderer {
   Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt);
   ~Renderer();
 
-  // One pass; adds its samples to the film.
-  PassStats run_pass();
+  // One pass, numbered `index` (its random numbers and gather radius depend
+  // on it; film().next_pass and above are unused); adds its samples to the
+  // film. Without an index: the film's next_pass.
+  PassStats run_pass(long long index);
+  PassStats run_pass() { return run_pass(film_.next_pass); }
 
   Film& film() { return film_; }
   const Film& film() const { return film_; }
@@ -39,6 +42,7 @@ class Renderer {
   const std::vector<BuildReport>& builds() const { return builds_; }
   // The illuminance maps of the scene's sensor meshes (null without sensors or photons).
   const IlluminanceMaps* illuminance() const { return illum_.get(); }
+  IlluminanceMaps* illuminance() { return illum_.get(); }
   int spp_per_pass() const { return opt_.spp_per_pass; }
   // First hits through pixel centres: 7 floats per pixel (material index or
   // -1, position, geometric normal), from kernels/aov.cl.
