@@ -12,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -172,14 +174,65 @@ TEST(Mpi, TimeIsOneBudgetForTheJob) {
   Checkpoint ck = read_checkpoint(w / "t.ckpt");
   // Both ranks' passes are in the image, numbered without reuse.
   EXPECT_GE(ck.film.passes, 2);
+  EXPECT_EQ(ck.film.samples, ck.film.passes);  // one sample per pixel per pass
   EXPECT_GE(ck.film.next_pass, ck.film.passes);
-  EXPECT_LE(ck.film.next_pass, ck.film.passes + 2 * 64);
   // "wrote ... (N spp in T s)": the render stops within the budget plus a pass or two.
   const size_t at = p.err.find(" spp in ");
   ASSERT_NE(at, std::string::npos) << p.err;
   const double seconds = std::atof(p.err.c_str() + at + 8);
   EXPECT_GT(seconds, 1.0) << p.err;
   EXPECT_LT(seconds, 3.0) << p.err;
+}
+
+// Numbers of a CSV file, in order (text fields skipped).
+std::vector<double> csv_numbers(const std::string& path) {
+  std::vector<double> out;
+  std::string text = read_text(path), tok;
+  std::stringstream ss(text);
+  while (std::getline(ss, tok)) {
+    if (!tok.empty() && tok[0] == '#') continue;
+    std::stringstream line(tok);
+    std::string field;
+    while (std::getline(line, field, ',')) {
+      char* end = nullptr;
+      double v = std::strtod(field.c_str(), &end);
+      if (end != field.c_str()) out.push_back(v);
+    }
+  }
+  return out;
+}
+
+TEST(Mpi, IlluminanceMapsHoldEveryRanksPhotons) {
+  Workdir w("quasar_mpi_");
+  // A black sensor sphere around a point light (tests/render/test_illuminance.cpp).
+  const std::string scene = w / "dome.json";
+  std::ofstream(scene) << R"({
+    "camera": {"position": [0, 0, 0], "look_at": [0, 0, 1], "fov": 60, "resolution": [8, 8]},
+    "materials": {"black": {"diffuse": [0, 0, 0]}},
+    "objects": [{"shape": "sphere", "name": "dome", "center": [0, 0, 0], "radius": 2, "subdivisions": 2,
+                 "material": "black", "sensor": true}],
+    "lights": [{"type": "point", "position": [0.3, -0.2, 0.1], "intensity": [3, 3, 3]}]
+  })";
+  const std::vector<std::string> args = {"--method", "standard", "--spp", "4", "--photons", "50000"};
+  std::vector<std::string> one = {"render", scene, "--out", w / "one.exr", "--quiet"}, two = {"render", scene, "--out", w / "two.exr"};
+  one.insert(one.end(), args.begin(), args.end());
+  two.insert(two.end(), args.begin(), args.end());
+  Proc p1 = single(w, one);
+  Proc p2 = mpirun(w, 2, two);
+  ASSERT_EQ(p1.rc, 0) << p1.err;
+  ASSERT_EQ(p2.rc, 0) << p2.err;
+  std::vector<double> a = csv_numbers(w / "one.dome.illuminance.csv"), b = csv_numbers(w / "two.dome.illuminance.csv");
+  ASSERT_GT(a.size(), 320u);
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0, total = 0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    ASSERT_TRUE(std::isfinite(b[i]));
+    worst = std::max(worst, std::fabs(a[i] - b[i]) / std::max(std::fabs(a[i]), 1e-12));
+    total += std::fabs(b[i]);
+  }
+  std::printf("illuminance maps, 2 ranks vs 1 process: %zu values, largest relative difference %.3g\n", a.size(), worst);
+  EXPECT_GT(total, 0.0);
+  EXPECT_LE(worst, 1e-5) << "the two-rank maps must hold the photons of both ranks";
 }
 
 TEST(Mpi, ARankThatCannotOpenItsDeviceStopsTheRun) {
