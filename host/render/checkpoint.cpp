@@ -186,7 +186,8 @@ Checkpoint read_checkpoint(const std::string& path) {
       film.bad_samples < 0 || film.next_pass < film.passes)
     throw CheckpointError(path + ": corrupt checkpoint (film " + std::to_string(film.width) + " x " +
                           std::to_string(film.height) + ", " + std::to_string(n) + " sums, " +
-                          std::to_string(film.samples) + " samples)");
+                          std::to_string(film.samples) + " samples, " + std::to_string(film.passes) +
+                          " passes, next pass " + std::to_string(film.next_pass) + ")");
   const size_t need = n * sizeof(double) + kDigestBytes;
   if (data.size() - r.pos != need)
     throw CheckpointError(path + ": truncated checkpoint (" + std::to_string(data.size()) + " bytes, expected " +

@@ -3,6 +3,7 @@
 // magic, a truncated file (at every length), a flipped byte, a wrong format
 // version; the header check names what differs; no PATH.tmp is left behind.
 #include <gtest/gtest.h>
+#include <openssl/sha.h>
 
 #include <unistd.h>
 
@@ -31,6 +32,7 @@ Film sample_film() {
   f.samples = 12;
   f.passes = 6;
   f.bad_samples = 2;
+  f.next_pass = 8;  // as after a distributed render whose ranks finished unequal pass counts
   return f;
 }
 
@@ -70,6 +72,7 @@ TEST(Checkpoint, RoundTripIsExact) {
   EXPECT_EQ(c.film.samples, 12);
   EXPECT_EQ(c.film.passes, 6);
   EXPECT_EQ(c.film.bad_samples, 2);
+  EXPECT_EQ(c.film.next_pass, 8);
   ASSERT_EQ(c.film.sum.size(), f.sum.size());
   EXPECT_EQ(std::memcmp(c.film.sum.data(), f.sum.data(), f.sum.size() * sizeof(double)), 0);
   EXPECT_TRUE(checkpoint_mismatches(c.header, header()).empty());
@@ -80,8 +83,35 @@ TEST(Checkpoint, OverwriteReplacesThePreviousFile) {
   Film f = sample_film();
   write_checkpoint(t / "c.ckpt", header(), f);
   f.passes = 9;
+  f.next_pass = 10;
   write_checkpoint(t / "c.ckpt", header(), f);
   EXPECT_EQ(read_checkpoint(t / "c.ckpt").film.passes, 9);
+}
+
+TEST(Checkpoint, FormatOneIsReadWithNextPassEqualToItsPassCount) {
+  TempDir t;
+  write_checkpoint(t / "c.ckpt", header(), sample_film());
+  std::string b = read_bytes(t / "c.ckpt");
+  // Format 1 is format 2 without the next_pass field (after width, height,
+  // samples, passes, bad samples), under its own digest.
+  uint32_t hlen;
+  std::memcpy(&hlen, b.data() + 12, 4);
+  const size_t at = 16 + hlen + 8 + 24;
+  std::string v1 = b.substr(0, at) + b.substr(at + 8, b.size() - 32 - at - 8);
+  v1[8] = 1;
+  unsigned char digest[SHA256_DIGEST_LENGTH];
+  SHA256(reinterpret_cast<const unsigned char*>(v1.data()), v1.size(), digest);
+  v1.append(reinterpret_cast<const char*>(digest), sizeof digest);
+  write_bytes(t / "v1.ckpt", v1);
+  Checkpoint c = read_checkpoint(t / "v1.ckpt");
+  EXPECT_EQ(c.film.passes, 6);
+  EXPECT_EQ(c.film.next_pass, 6);
+  EXPECT_EQ(c.film.samples, 12);
+  // A next_pass below the pass count cannot come from a render.
+  Film bad = sample_film();
+  bad.next_pass = 5;
+  write_checkpoint(t / "bad.ckpt", header(), bad);
+  EXPECT_NE(read_error(t / "bad.ckpt").find("corrupt"), std::string::npos);
 }
 
 TEST(Checkpoint, WrongMagicMissingFileAndVersion) {
