@@ -10,7 +10,21 @@
 
 namespace quasar {
 
-void Comm::init(int*, char***) {}
+// A build without MPI started by mpirun would run K independent copies of
+// the whole render, all writing the same files: refuse, and say what to do.
+// (Open MPI sets OMPI_COMM_WORLD_SIZE, MPICH and Slurm's PMI set PMI_SIZE.)
+void Comm::init(int*, char***) {
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE", "PMI_SIZE"}) {
+    const char* v = std::getenv(var);
+    if (v && std::atoi(v) > 1) {
+      std::fprintf(stderr,
+                   "error: started as one of %s MPI processes (%s), but this quasar was built without MPI: "
+                   "build it with cmake -DQUASAR_MPI=ON (docs/distributed.md)\n",
+                   v, var);
+      std::exit(2);
+    }
+  }
+}
 void Comm::finalize() {}
 int Comm::rank() { return 0; }
 int Comm::size() { return 1; }

@@ -267,3 +267,21 @@ TEST(Production, CompareJsonAndExitStatus) {
   EXPECT_EQ(rb.rc, 2);
   EXPECT_NE(rb.err.find("region \"x\""), std::string::npos) << rb.err;
 }
+
+TEST(Production, BuildWithoutMpiRefusesToBeManyMpiRanks) {
+#ifdef QUASAR_MPI
+  GTEST_SKIP() << "this build has MPI (tests/mpi covers it)";
+#else
+  Workdir w;
+  // What mpirun -np 2 sets in each process's environment (Open MPI; PMI for MPICH and Slurm).
+  for (const char* var : {"OMPI_COMM_WORLD_SIZE=2", "PMI_SIZE=2"}) {
+    Proc r = run(w, render_args(w, w / "x.exr", {"--spp", "1"}), {var});
+    EXPECT_EQ(r.rc, 2) << var;
+    EXPECT_NE(r.err.find("built without MPI"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("QUASAR_MPI=ON"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(w / "x.exr"));
+  }
+  Proc one = run(w, render_args(w, w / "y.exr", {"--spp", "1", "--quiet"}), {"OMPI_COMM_WORLD_SIZE=1"});
+  EXPECT_EQ(one.rc, 0) << one.err;
+#endif
+}
