@@ -175,6 +175,24 @@ void parse_materials(const JNode& materials, double max_lobe_angle_deg, Scene& s
   }
 }
 
+int transparent_sensor_material(Scene& scene) {
+  static const char* kName = "(transparent sensor)";
+  for (size_t i = 0; i < scene.material_names.size(); ++i)
+    if (scene.material_names[i] == kName && scene.materials[i].spec_kind == SPEC_NULL) return int(i);
+  Material m;
+  std::memset(&m, 0, sizeof m);
+  m.spec_kind = SPEC_NULL;
+  m.phong_n = 1.0f;
+  m.ior = 1.0f;
+  m.tex_scale = 1.0f;
+  m.tex_kind = TEX_CONST;
+  m.tex_index = -1;
+  m.two_sided = 1;
+  scene.materials.push_back(m);
+  scene.material_names.push_back(kName);
+  return int(scene.materials.size() - 1);
+}
+
 int find_material(const Scene& scene, const JNode& name_node) {
   std::string name = name_node.string();
   for (size_t i = 0; i < scene.material_names.size(); ++i)

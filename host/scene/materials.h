@@ -22,6 +22,11 @@ void parse_materials(const JNode& materials, double max_lobe_angle_deg, Scene& s
 // The index of the material named by `name_node` (a string), or a SceneError.
 int find_material(const Scene& scene, const JNode& name_node);
 
+// The index of the built-in material of transparent sensors (index-matched:
+// a null interface every ray crosses unchanged), added on first use under the
+// name "(transparent sensor)", which no JSON material can take.
+int transparent_sensor_material(Scene& scene);
+
 // An image file as linear RGB in [0, 1], row 0 the top row. Integer formats
 // are decoded from sRGB unless the file says it is linear; float formats are
 // taken as linear. Throws std::runtime_error with a plain message.

@@ -104,8 +104,13 @@ void check_media(const JNode& root, const Scene& scene) {
                                 "\" may nest or touch (their bounding boxes overlap): not supported, every "
                                 "medium must have vacuum around it");
     }
+  std::vector<char> transparent_sensor(scene.shade.size(), 0);
+  for (const SensorMesh& sm : scene.sensors)
+    if (sm.transparent)
+      for (int t = sm.first_prim; t < sm.first_prim + sm.prim_count; ++t) transparent_sensor[size_t(t)] = 1;
   for (size_t t = 0; t < scene.shade.size(); ++t) {
     const TriShade& s = scene.shade[t];
+    if (transparent_sensor[t]) continue;  // index-matched by construction, no medium needed
     if (s.medium < 0 && s.material >= 0 && scene.materials[size_t(s.material)].spec_kind == SPEC_NULL)
       root.at("objects").fail("material \"" + scene.material_names[size_t(s.material)] +
                               "\" is index-matched, but an object using it has no \"medium\"");

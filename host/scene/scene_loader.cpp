@@ -142,23 +142,34 @@ void add_object(const JNode& o, size_t index, Scene& scene, const SceneLimits& l
   apply_transform(mesh, parse_transform(o));
   const Emission em = parse_emission(o);
 
-  int material = -1;
-  if (o.has("material")) material = find_material(scene, o.at("material"));
-  else if (!em.invisible) o.fail("missing key \"material\"");
-
   std::string name = o.has("name") ? o.at("name").string() : "object" + std::to_string(index);
-  bool sensor = false;
+  bool sensor = false, transparent = false;
   int tex_res = 64;
   if (o.has("sensor")) {
     JNode s = o.at("sensor");
     if (s.json().is_object()) {
-      s.allow_keys({"tex_res"});
+      s.allow_keys({"tex_res", "transparent"});
       sensor = true;
       tex_res = s.integer_or("tex_res", 64, 1, 4096);
+      transparent = s.boolean_or("transparent", false);
     } else {
       sensor = s.boolean();
     }
     if (sensor && em.invisible) s.fail("an invisible emitter cannot be a sensor");
+    if (transparent && em.on) s.fail("a transparent sensor cannot emit");
+  }
+
+  int material = -1;
+  if (transparent) {
+    // Every ray crosses a transparent sensor unchanged: it takes the built-in
+    // index-matched material (a null interface, kernels/shared/medium.h).
+    if (o.has("material"))
+      o.at("material").fail("a transparent sensor has no material: light crosses it unchanged");
+    material = transparent_sensor_material(scene);
+  } else if (o.has("material")) {
+    material = find_material(scene, o.at("material"));
+  } else if (!em.invisible) {
+    o.fail("missing key \"material\"");
   }
 
   // Triangles of zero (or non-finite) area are dropped: they cannot be hit and
@@ -193,6 +204,7 @@ void add_object(const JNode& o, size_t index, Scene& scene, const SceneLimits& l
     s.first_prim = int(scene.shade.size());
     s.prim_count = int(keep.size());
     s.tex_res = tex_res;
+    s.transparent = transparent;
     scene.sensors.push_back(s);
   }
   const bool has_n = !mesh.n.empty(), has_uv = !mesh.uv.empty();
@@ -329,7 +341,10 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
     scene.render_defaults = std::move(root_json["render"]);
   }
   scene.features = scene_features(scene.materials, scene.lights);
-  if (!scene.media.empty()) scene.features |= FEAT_MEDIA;
+  // Index-matched crossings are media code: a transparent sensor needs it too.
+  bool transparent_sensors = false;
+  for (const SensorMesh& sm : scene.sensors) transparent_sensors = transparent_sensors || sm.transparent;
+  if (!scene.media.empty() || transparent_sensors) scene.features |= FEAT_MEDIA;
   return scene;
 }
 

@@ -44,6 +44,24 @@ QFN int photon_next_tag(int tag, int part, int fs_parts) {
   return TAG_ED;
 }
 
+/* Writes one photon record through `counter`: a deposit in the photon map or
+ * a sensor record. Deposits arrive in any order (atomic counter); the path
+ * index in flags and the event number above the tag let the host restore one
+ * canonical order, so a render is deterministic for a given seed
+ * (host/photon/photon_order.cpp clears both before the tree build). */
+QFN void photon_write(QG Photon* out, QG uint* counter, int max_photons, vec3 pos, int tag, int events, vec3 power,
+                      uint index, vec3 wi, int nrm) {
+  uint slot = atomic_inc(counter);
+  if (slot >= (uint)max_photons) return;
+  QG Photon* ph = &out[slot];
+  vstore3(ph->pos, pos);
+  ph->tag = tag | (events << PHOTON_EVENT_SHIFT);
+  vstore3(ph->power, power);
+  ph->flags = (int)index;
+  vstore3(ph->wi, wi);
+  ph->nrm = nrm;
+}
+
 /* Traces photon `index` of pass `pass` and deposits it through `counter`.
  * Photons beyond max_photons are not written but still counted, so the host
  * sees the overflow and never drops photons silently. */
@@ -74,18 +92,8 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
       if (!(vmaxc(power) > 0.0f)) break;
       if (ff.scattered) {
         vec3 x = vmadd(o, d, ff.t);
-        if (events > 0 || deposit_direct) {
-          uint slot = atomic_inc(counter);
-          if (slot < (uint)p->max_photons) {
-            QG Photon* ph = &out[slot];
-            vstore3(ph->pos, x);
-            ph->tag = tag | (events << PHOTON_EVENT_SHIFT);
-            vstore3(ph->power, power);
-            ph->flags = (int)index;
-            vstore3(ph->wi, vneg(d));
-            ph->nrm = PHOTON_NRM_NONE;
-          }
-        }
+        if (events > 0 || deposit_direct)
+          photon_write(out, counter, p->max_photons, x, tag, events, power, index, vneg(d), PHOTON_NRM_NONE);
         float v0 = rng_u01(&rng), v1 = rng_u01(&rng), v2 = rng_u01(&rng);
         float q = qmin(1.0f, vmaxc(ff.weight));
         if (!(v0 < q)) break;
@@ -102,6 +110,13 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
     SurfaceHit sh = surface_at(s, o, d, h);
 #if QF_MEDIA
     {
+      /* A transparent sensor is an index-matched surface: it records the
+       * photon crossing it (the host sorts crossings by side and keeps them
+       * out of the photon map, host/photon/illuminance.cpp). */
+      if ((p->flags & PARAM_SENSORS) && (s->shade[h.prim].flags & TRI_SENSOR) &&
+          s->mats[sh.mat].spec_kind == SPEC_NULL)
+        photon_write(out, counter, p->max_photons, sh.p, tag, events, power, index, vneg(d),
+                     photon_nrm_encode(sh.ng));
       int nb = pass_null_boundary(s, &sh, d, &med, &o, &crossings);
       if (nb < 0) break;
       if (nb > 0) {
@@ -122,22 +137,8 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
      * their material: the host takes their irradiance and drops from the
      * photon map what the map must not hold (host/photon/illuminance.cpp). */
     int sensor = (p->flags & PARAM_SENSORS) && (s->shade[h.prim].flags & TRI_SENSOR);
-    if ((nonspec && (events > 0 || deposit_direct)) || sensor) {
-      uint slot = atomic_inc(counter);
-      if (slot < (uint)p->max_photons) {
-        QG Photon* ph = &out[slot];
-        vstore3(ph->pos, sh.p);
-        /* Deposits arrive in any order (atomic counter); the path index in
-         * flags and the event number above the tag let the host restore one
-         * canonical order, so a render is deterministic for a given seed
-         * (host/photon/photon_order.cpp clears both before the tree build). */
-        ph->tag = tag | (events << PHOTON_EVENT_SHIFT);
-        vstore3(ph->power, power);
-        ph->flags = (int)index;
-        vstore3(ph->wi, wo);
-        ph->nrm = photon_nrm_encode(sh.ng);
-      }
-    }
+    if ((nonspec && (events > 0 || deposit_direct)) || sensor)
+      photon_write(out, counter, p->max_photons, sh.p, tag, events, power, index, wo, photon_nrm_encode(sh.ng));
     BsdfSample bs;
     float v0 = rng_u01(&rng), v1 = rng_u01(&rng), v2 = rng_u01(&rng);
     if (!bsdf_sample(&b, wo_l, v0, v1, v2, PART_DIFFUSE | PART_LOBE | PART_SPEC, &bs)) break;

@@ -64,6 +64,38 @@ TEST(MediaScene, NoMediumNoFeature) {
   for (const TriShade& t : s.shade) EXPECT_EQ(t.medium, -1);
 }
 
+// A transparent sensor takes the built-in index-matched material, needs no
+// medium, and switches on the media code (its index-matched crossings).
+TEST(MediaScene, TransparentSensor) {
+  Scene s = load(scene_with("", R"(, {"shape": "quad", "name": "plane", "center": [0, 0, 0], "u": [1, 0, 0],
+                                     "v": [0, 0, 1], "sensor": {"transparent": true}})"));
+  ASSERT_EQ(s.sensors.size(), 1u);
+  EXPECT_TRUE(s.sensors[0].transparent);
+  EXPECT_EQ(s.sensors[0].name, "plane");
+  EXPECT_TRUE(s.features & FEAT_MEDIA);
+  EXPECT_TRUE(s.media.empty());
+  for (int t = s.sensors[0].first_prim; t < s.sensors[0].first_prim + s.sensors[0].prim_count; ++t) {
+    EXPECT_EQ(s.materials[size_t(s.shade[size_t(t)].material)].spec_kind, SPEC_NULL);
+    EXPECT_EQ(s.shade[size_t(t)].medium, -1);
+  }
+  // An opaque sensor keeps its own material and adds no feature.
+  Scene o = load(scene_with("", R"(, {"shape": "quad", "center": [0, 0, 0], "u": [1, 0, 0], "v": [0, 0, 1],
+                                     "material": "white", "sensor": true})"));
+  ASSERT_EQ(o.sensors.size(), 1u);
+  EXPECT_FALSE(o.sensors[0].transparent);
+  EXPECT_FALSE(o.features & FEAT_MEDIA);
+
+  std::string e = error_of(scene_with("", R"(, {"shape": "quad", "center": [0, 0, 0], "u": [1, 0, 0],
+      "v": [0, 0, 1], "material": "white", "sensor": {"transparent": true}})"));
+  EXPECT_NE(e.find("a transparent sensor has no material"), std::string::npos) << e;
+  e = error_of(scene_with("", R"(, {"shape": "quad", "center": [0, 0, 0], "u": [1, 0, 0], "v": [0, 0, 1],
+      "sensor": {"transparent": true}, "emission": {"radiance": [1, 1, 1]}})"));
+  EXPECT_NE(e.find("a transparent sensor cannot emit"), std::string::npos) << e;
+  e = error_of(scene_with("", R"(, {"shape": "quad", "center": [0, 0, 0], "u": [1, 0, 0], "v": [0, 0, 1],
+      "sensor": {"transparent": 1}})"));
+  EXPECT_NE(e.find("transparent"), std::string::npos) << e;
+}
+
 TEST(MediaScene, Errors) {
   struct Case {
     std::string objects, want;
