@@ -3,12 +3,12 @@
 // The shape follows LuxCore's bvhembreebuild.cpp: Embree allocates and links
 // our own node structs through callbacks, then one pass lays them out. Here the
 // callbacks also record each subtree's node count, triangle count and depth
-// (setNodeChildren runs after both children are complete), so every subtree's
+// (setNodeChildren runs after all children are complete), so every subtree's
 // place in the output arrays is known and the flattening runs in parallel.
 #include "bvh/bvh_build.h"
 
 #include <embree3/rtcore.h>
-#include <tbb/parallel_invoke.h>
+#include <tbb/parallel_for.h>
 
 #include <algorithm>
 #include <chrono>
@@ -23,7 +23,7 @@
 #include "kernels/shared/intersect.h"
 
 namespace quasar {
-static_assert(BvhBuildOptions{}.max_depth == BVH_STACK_SIZE, "the default depth bound is the traversal stack");
+static_assert(BvhBuildOptions{}.max_depth == BVH_MAX_DEPTH, "the default depth bound is what the traversal stack allows");
 namespace {
 
 using Clock = std::chrono::steady_clock;
@@ -32,78 +32,58 @@ double ms_since(Clock::time_point t0) {
 }
 
 // ---- Build tree (Embree's callbacks or the fallback fill it) ----------------
+// A leaf is no node of the output: it becomes a lane of its parent. So a
+// leaf's subtree has 0 nodes and depth -1, and an inner node whose children
+// are all leaves has depth 0 (BvhBuildOptions::max_depth counts nodes).
 struct BuildNode {
   int leaf;   // 1: BuildLeaf, 0: BuildInner
-  int nodes;  // nodes in this subtree
+  int nodes;  // output nodes in this subtree
   int tris;   // triangles in this subtree
-  int depth;  // edges to the deepest leaf below
+  int depth;  // edges to the deepest node below
 };
 struct BuildInner {
   BuildNode h;
-  int axis;
-  BuildNode* child[2];
-  float bmin[2][3], bmax[2][3];
+  int n;  // children (0..4)
+  BuildNode* child[4];
+  float bmin[4][3], bmax[4][3];
 };
 struct BuildLeaf {
   BuildNode h;
   int prim[RTC_BUILD_MAX_PRIMITIVES_PER_LEAF];
 };
 
-// The split axis is where the children's box centres lie furthest apart; the
-// child with the lower centre goes first (left), so the traversal's "left first
-// when the ray goes up the axis" is front to back.
-void order_children(BuildInner* n) {
-  int axis = 0;
-  float best = -1.0f;
-  for (int a = 0; a < 3; ++a) {
-    float c0 = n->bmin[0][a] + n->bmax[0][a], c1 = n->bmin[1][a] + n->bmax[1][a];
-    float sep = std::fabs(c1 - c0);
-    if (sep > best) {
-      best = sep;
-      axis = a;
-    }
+void finish_inner(BuildInner* in) {
+  in->h = BuildNode{0, 1, 0, 0};
+  for (int c = 0; c < in->n; ++c) {
+    const BuildNode* ch = in->child[c];
+    in->h.nodes += ch->nodes;
+    in->h.tris += ch->tris;
+    in->h.depth = std::max(in->h.depth, ch->depth + 1);
   }
-  n->axis = axis;
-  if (n->bmin[1][axis] + n->bmax[1][axis] < n->bmin[0][axis] + n->bmax[0][axis]) {
-    std::swap(n->child[0], n->child[1]);
-    for (int a = 0; a < 3; ++a) {
-      std::swap(n->bmin[0][a], n->bmin[1][a]);
-      std::swap(n->bmax[0][a], n->bmax[1][a]);
-    }
-  }
-}
-
-void finish_inner(BuildInner* n) {
-  order_children(n);
-  const BuildNode* l = n->child[0];
-  const BuildNode* r = n->child[1];
-  n->h.nodes = 1 + l->nodes + r->nodes;
-  n->h.tris = l->tris + r->tris;
-  n->h.depth = 1 + std::max(l->depth, r->depth);
 }
 
 void* cb_create_node(RTCThreadLocalAllocator alloc, unsigned int child_count, void*) {
-  if (child_count != 2) return nullptr;  // maxBranchingFactor is 2
+  if (child_count < 2 || child_count > 4) return nullptr;  // maxBranchingFactor is 4
   auto* n = static_cast<BuildInner*>(rtcThreadLocalAlloc(alloc, sizeof(BuildInner), 16));
   n->h.leaf = 0;
+  n->n = static_cast<int>(child_count);
   return n;
 }
-void cb_set_bounds(void* node, const RTCBounds** b, unsigned int, void*) {
+void cb_set_bounds(void* node, const RTCBounds** b, unsigned int child_count, void*) {
   auto* n = static_cast<BuildInner*>(node);
-  for (int c = 0; c < 2; ++c) {
+  for (unsigned c = 0; c < child_count; ++c) {
     n->bmin[c][0] = b[c]->lower_x, n->bmin[c][1] = b[c]->lower_y, n->bmin[c][2] = b[c]->lower_z;
     n->bmax[c][0] = b[c]->upper_x, n->bmax[c][1] = b[c]->upper_y, n->bmax[c][2] = b[c]->upper_z;
   }
 }
-void cb_set_children(void* node, void** children, unsigned int, void*) {
+void cb_set_children(void* node, void** children, unsigned int child_count, void*) {
   auto* n = static_cast<BuildInner*>(node);
-  n->child[0] = static_cast<BuildNode*>(children[0]);
-  n->child[1] = static_cast<BuildNode*>(children[1]);
+  for (unsigned c = 0; c < child_count; ++c) n->child[c] = static_cast<BuildNode*>(children[c]);
   finish_inner(n);
 }
 void* cb_create_leaf(RTCThreadLocalAllocator alloc, const RTCBuildPrimitive* prims, size_t count, void*) {
   auto* n = static_cast<BuildLeaf*>(rtcThreadLocalAlloc(alloc, sizeof(BuildLeaf), 16));
-  n->h = BuildNode{1, 1, static_cast<int>(count), 0};
+  n->h = BuildNode{1, 0, static_cast<int>(count), -1};
   // Only primID is read: the builder may use geomID's high bits (platform.md).
   for (size_t i = 0; i < count; ++i) n->prim[i] = static_cast<int>(prims[i].primID);
   return n;
@@ -121,9 +101,9 @@ RTCDevice embree_device() {
   return holder.dev;
 }
 
-// ---- Fallback: median split on centroids, depth <= ceil(log2(n)) -------------
+// ---- Fallback: median split on centroids, depth about log4(n / leaf size) ---
 // Used only when Embree's SAH tree would be deeper than the traversal stack
-// (e.g. coordinates spread over many orders of magnitude).
+// allows (e.g. coordinates spread over many orders of magnitude).
 struct MedianBuilder {
   const float* pos;  // 9 floats per triangle
   int max_leaf;
@@ -145,14 +125,9 @@ struct MedianBuilder {
     const float* p = pos + 9 * static_cast<size_t>(id);
     return std::min({p[a], p[3 + a], p[6 + a]}) + std::max({p[a], p[3 + a], p[6 + a]});
   }
-  BuildNode* build(unsigned* ids, size_t n) {
-    if (n <= static_cast<size_t>(max_leaf)) {
-      leaves.emplace_back();
-      BuildLeaf* l = &leaves.back();
-      l->h = BuildNode{1, 1, static_cast<int>(n), 0};
-      for (size_t i = 0; i < n; ++i) l->prim[i] = static_cast<int>(ids[i]);
-      return &l->h;
-    }
+  // Reorders ids[0, n) so that the first n / 2 have the lower centres on the
+  // axis where the centres spread most; returns n / 2.
+  size_t median_split(unsigned* ids, size_t n) const {
     float clo[3] = {INFINITY, INFINITY, INFINITY}, chi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (size_t i = 0; i < n; ++i)
       for (int a = 0; a < 3; ++a) {
@@ -167,13 +142,35 @@ struct MedianBuilder {
       float cx = centre2(x, axis), cy = centre2(y, axis);
       return cx < cy || (cx == cy && x < y);
     });
+    return mid;
+  }
+  BuildNode* build(unsigned* ids, size_t n) {
+    if (n <= static_cast<size_t>(max_leaf)) {
+      leaves.emplace_back();
+      BuildLeaf* l = &leaves.back();
+      l->h = BuildNode{1, 0, static_cast<int>(n), -1};
+      for (size_t i = 0; i < n; ++i) l->prim[i] = static_cast<int>(ids[i]);
+      return &l->h;
+    }
+    // Four quarters: halve at the median, then halve each half that is
+    // larger than a leaf.
+    unsigned* part[4] = {ids};
+    size_t size[4] = {n};
+    int k = 1;
+    for (int round = 0; round < 2; ++round)
+      for (int i = 0, m = k; i < m; ++i)
+        if (size[i] > static_cast<size_t>(max_leaf)) {
+          size_t mid = median_split(part[i], size[i]);
+          part[k] = part[i] + mid, size[k] = size[i] - mid, ++k;
+          size[i] = mid;
+        }
     inners.emplace_back();
     BuildInner* in = &inners.back();
-    in->h.leaf = 0;
-    bounds_of(ids, mid, in->bmin[0], in->bmax[0]);
-    bounds_of(ids + mid, n - mid, in->bmin[1], in->bmax[1]);
-    in->child[0] = build(ids, mid);
-    in->child[1] = build(ids + mid, n - mid);
+    in->n = k;
+    for (int c = 0; c < k; ++c) {
+      bounds_of(part[c], size[c], in->bmin[c], in->bmax[c]);
+      in->child[c] = build(part[c], size[c]);
+    }
     finish_inner(in);
     return &in->h;
   }
@@ -198,22 +195,34 @@ struct Flattener {
   BvhNode* nodes;
   TriVerts* tris;
 
-  void write_box(BvhNode& out, const float* lo, const float* hi) const {
-    for (int a = 0; a < 3; ++a) out.bmin[a] = pad_down(lo[a]), out.bmax[a] = pad_up(hi[a]);
-  }
-  // Node n goes to slot ni; its descendants fill [region, region + n->nodes - 1):
-  // its two children side by side at region and region + 1 (so that traversal
-  // tests both boxes from one 64-byte read), then the left child's
-  // descendants, then the right child's.
-  void run(const BuildNode* n, int ni, int region, int ti, const float* lo, const float* hi) const {
+  // Node n goes to slot ni; its descendants fill [ni + 1, ni + n->h.nodes):
+  // depth first, each inner child's subtree after the previous one's, so
+  // the first inner child directly follows its parent. Its leaves' triangles
+  // go to [ti, ti + n->h.tris) in lane order.
+  void run(const BuildInner* n, int ni, int ti) const {
     BvhNode& out = nodes[ni];
-    write_box(out, lo, hi);
-    if (n->leaf) {
-      const auto* l = reinterpret_cast<const BuildLeaf*>(n);
-      out.offset = ti;
-      out.count = l->h.tris;
+    int slot[4], first[4];
+    for (int c = 0, next_node = ni + 1, next_tri = ti; c < 4; ++c) {
+      if (c >= n->n) {  // empty lane (see types.h)
+        for (int a = 0; a < 3; ++a) out.box[2 * a][c] = BVH_EMPTY_LO, out.box[2 * a + 1][c] = BVH_EMPTY_HI;
+        out.child[c] = 0;
+        out.count[c] = 0;
+        continue;
+      }
+      for (int a = 0; a < 3; ++a)
+        out.box[2 * a][c] = pad_down(n->bmin[c][a]), out.box[2 * a + 1][c] = pad_up(n->bmax[c][a]);
+      const BuildNode* ch = n->child[c];
+      slot[c] = next_node, first[c] = next_tri;
+      next_node += ch->nodes, next_tri += ch->tris;
+      out.child[c] = ch->leaf ? first[c] : slot[c];
+      out.count[c] = ch->leaf ? ch->tris : 0;
+    }
+    auto do_child = [&](int c) {
+      const BuildNode* ch = n->child[c];
+      if (!ch->leaf) return run(reinterpret_cast<const BuildInner*>(ch), slot[c], first[c]);
+      const auto* l = reinterpret_cast<const BuildLeaf*>(ch);
       for (int i = 0; i < l->h.tris; ++i) {
-        TriVerts& t = tris[ti + i];
+        TriVerts& t = tris[first[c] + i];
         const float* p = pos + 9 * static_cast<size_t>(l->prim[i]);
         std::memcpy(t.p0, p, 12);
         std::memcpy(t.p1, p + 3, 12);
@@ -221,21 +230,11 @@ struct Flattener {
         t.prim = l->prim[i];
         t.pad0 = t.pad1 = 0;
       }
-      return;
-    }
-    const auto* in = reinterpret_cast<const BuildInner*>(n);
-    const BuildNode* l = in->child[0];
-    const BuildNode* r = in->child[1];
-    out.offset = region;
-    out.count = -(in->axis + 1);
-    int left_region = region + 2, right_region = region + 2 + (l->nodes - 1);
-    auto do_left = [&] { run(l, region, left_region, ti, in->bmin[0], in->bmax[0]); };
-    auto do_right = [&] { run(r, region + 1, right_region, ti + l->tris, in->bmin[1], in->bmax[1]); };
-    if (n->tris > 16384) {
-      tbb::parallel_invoke(do_left, do_right);
+    };
+    if (n->h.tris > 16384) {
+      tbb::parallel_for(0, n->n, do_child);
     } else {
-      do_left();
-      do_right();
+      for (int c = 0; c < n->n; ++c) do_child(c);
     }
   }
 };
@@ -248,25 +247,26 @@ FlatBvh build_bvh(const float* tri_pos, size_t tri_count, const BvhBuildOptions&
   if (options.max_leaf_size < 1 || options.max_leaf_size > RTC_BUILD_MAX_PRIMITIVES_PER_LEAF)
     throw std::invalid_argument("build_bvh: max_leaf_size must be in 1.." +
                                 std::to_string(RTC_BUILD_MAX_PRIMITIVES_PER_LEAF));
-  if (options.max_depth < 1 || options.max_depth > BVH_STACK_SIZE)
-    throw std::invalid_argument("build_bvh: max_depth must be in 1.." + std::to_string(BVH_STACK_SIZE));
-  // Offsets are int and a binary tree has 2n - 1 nodes.
+  if (options.max_depth < 0 || options.max_depth > BVH_MAX_DEPTH)
+    throw std::invalid_argument("build_bvh: max_depth must be in 0.." + std::to_string(BVH_MAX_DEPTH));
+  // Offsets are int (a tree has fewer nodes than triangles).
   if (tri_count > static_cast<size_t>(INT_MAX / 2))
     throw std::length_error("build_bvh: " + std::to_string(tri_count) + " triangles exceed the int offsets of BvhNode");
 
+  // The root is always a node: it holds the root's children, or, when the
+  // whole tree is one leaf (or empty), that leaf (or nothing) in lane 0.
+  BuildInner wrapper{};
   if (tri_count == 0) {
-    // One empty leaf with an inverted box: ray_box_entry's tn <= tf never holds.
-    BvhNode n;
-    for (int a = 0; a < 3; ++a) n.bmin[a] = Q_BIG, n.bmax[a] = -Q_BIG;
-    n.offset = 0;
-    n.count = 0;
-    out.nodes.push_back(n);
+    finish_inner(&wrapper);
+    out.nodes.resize(1);
+    Flattener{tri_pos, out.nodes.data(), nullptr}.run(&wrapper, 0, 0);
     out.build_ms = ms_since(t0);
     return out;
   }
 
   // Validate and make the build primitives (their bounds) in one pass; the root
-  // box is taken here because the builder reorders the array (platform.md).
+  // box (needed when the root is a leaf) is taken here because the builder
+  // reorders the array (platform.md).
   std::vector<RTCBuildPrimitive> prims(tri_count);
   float root_lo[3] = {INFINITY, INFINITY, INFINITY}, root_hi[3] = {-INFINITY, -INFINITY, -INFINITY};
   for (size_t i = 0; i < tri_count; ++i) {
@@ -292,7 +292,7 @@ FlatBvh build_bvh(const float* tri_pos, size_t tri_count, const BvhBuildOptions&
   args.byteSize = sizeof(args);
   args.buildQuality = RTC_BUILD_QUALITY_MEDIUM;  // binned SAH (HIGH = spatial splits, no gain here)
   args.buildFlags = RTC_BUILD_FLAG_NONE;
-  args.maxBranchingFactor = 2;
+  args.maxBranchingFactor = 4;
   args.maxDepth = static_cast<unsigned>(options.max_depth);  // checked again below
   args.sahBlockSize = 1;
   args.minLeafSize = 1;
@@ -336,11 +336,18 @@ FlatBvh build_bvh(const float* tri_pos, size_t tri_count, const BvhBuildOptions&
   }
 
   auto t1 = Clock::now();
+  if (root->leaf) {
+    wrapper.n = 1;
+    wrapper.child[0] = const_cast<BuildNode*>(root);
+    for (int a = 0; a < 3; ++a) wrapper.bmin[0][a] = root_lo[a], wrapper.bmax[0][a] = root_hi[a];
+    finish_inner(&wrapper);
+    root = &wrapper.h;
+  }
   out.depth = root->depth;
   out.nodes.resize(static_cast<size_t>(root->nodes));
   out.tris.resize(tri_count);
   Flattener f{tri_pos, out.nodes.data(), out.tris.data()};
-  f.run(root, 0, 1, 0, root_lo, root_hi);
+  f.run(reinterpret_cast<const BuildInner*>(root), 0, 0);
   rtcReleaseBVH(bvh);  // frees the node memory: only after flattening
   out.flatten_ms = ms_since(t1);
   return out;

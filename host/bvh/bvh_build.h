@@ -1,16 +1,16 @@
 // bvh_build.h: builds the traversal BVH of kernels/shared/types.h from a triangle list.
 //
-// Embree's rtcBuildBVH (binned SAH) builds a binary tree through callbacks; the
-// tree is then flattened into 32-byte BvhNodes (the two children of an inner node
-// side by side at `offset` and `offset` + 1, inner `count` = -(split axis + 1); a leaf
-// has `count` triangles starting at `offset`) and 48-byte TriVerts in leaf order,
-// each carrying its original triangle index in `prim`. The same layout is read by
+// Embree's rtcBuildBVH (binned SAH) builds a 4-wide tree through callbacks; the
+// tree is then flattened depth first into 128-byte BvhNodes (the boxes of up to
+// four children side by side in lanes; a leaf is a lane holding its first
+// triangle and count, see types.h) and 48-byte TriVerts in leaf order, each
+// carrying its original triangle index in `prim`. The same layout is read by
 // kernels/shared/intersect.h on the host and on every OpenCL device.
 //
-// Guarantees: depth <= BVH_STACK_SIZE (the traversal stack of intersect.h);
-// node boxes are padded outward (see intersect.h, "Boxes"); non-finite input is
-// rejected before anything is built; 0 triangles give one empty leaf whose box
-// no ray can enter, 1 triangle a single leaf.
+// Guarantees: depth <= BVH_MAX_DEPTH (what the traversal stack of intersect.h
+// allows); node boxes are padded outward (see intersect.h, "Boxes"); non-finite
+// input is rejected before anything is built; the root is always node 0, with
+// no lanes for 0 triangles and one leaf lane for a single leaf.
 #pragma once
 
 #include <cstddef>
@@ -30,11 +30,11 @@ struct BvhBuildOptions {
   // SAH costs of one node visit and one triangle test (Embree's defaults are 1, 1).
   float traversal_cost = 1.0f;
   float intersection_cost = 1.0f;
-  // Deepest leaf allowed (1..BVH_STACK_SIZE), for kernels that want a smaller
-  // stack. When Embree's SAH tree cannot meet it, a median split is built
-  // instead (depth ceil(log2(n / max_leaf_size))); if even that is too deep,
-  // build_bvh throws std::invalid_argument.
-  int max_depth = 64;
+  // Deepest node allowed (0..BVH_MAX_DEPTH; 0: the root alone), for kernels
+  // that want a smaller stack. When Embree's SAH tree cannot meet it, a median
+  // split is built instead (depth about log4(n / max_leaf_size)); if even that
+  // is too deep, build_bvh throws std::invalid_argument.
+  int max_depth = BVH_MAX_DEPTH;
 };
 
 struct FlatBvh {
@@ -42,7 +42,7 @@ struct FlatBvh {
   std::vector<TriVerts> tris;
   double build_ms = 0.0;    // input checks, primitive setup and rtcBuildBVH
   double flatten_ms = 0.0;  // tree to arrays
-  int depth = 0;            // edges from the root to the deepest leaf
+  int depth = 0;            // edges from the root to the deepest node
   bool fallback = false;    // Embree could not meet the depth bound: median split used
 };
 

@@ -1,6 +1,6 @@
 /* intersect.h: ray/triangle and ray/BVH queries, one source for host and device.
  *
- * The BVH is the depth-first binary tree of kernels/shared/types.h (BvhNode,
+ * The BVH is the depth-first 4-wide tree of kernels/shared/types.h (BvhNode,
  * TriVerts), built by host/bvh/bvh_build.cpp. Compiled by g++ this header is the
  * CPU reference that tests/device/test_bvh_device.cpp compares every OpenCL
  * device against bit for bit; tests/cpu/test_bvh.cpp compares it with Embree.
@@ -35,20 +35,23 @@
  *  - Scale: products (b - o) * RAY_INV_BIG stay finite while scene coordinates
  *    stay below about 1e18 in magnitude.
  *
- * Stack bound (BVH_STACK_SIZE): traversal pushes the far child of each inner
- * node it descends through and pops when a subtree is done, so at a node of
- * depth k (edges from the root) the stack holds at most k entries, and a push
- * happens only at an inner node, whose depth is at most (tree depth - 1). A tree
- * of depth <= BVH_STACK_SIZE therefore never overflows the stack. build_bvh()
- * guarantees that: it asks Embree for maxDepth = BVH_STACK_SIZE, checks the
- * depth of the flattened tree, and falls back to a median-split build (depth
- * <= ceil(log2(triangles)) <= 31) if Embree cannot meet it. */
+ * Stack bound (BVH_STACK_SIZE): at each node traversal pushes the (at most
+ * four) inner children the ray enters and pops the nearest to visit next, so
+ * every ancestor of the current node leaves at most three entries behind: at
+ * a node of depth k (edges from the root) the stack holds at most 3 k entries
+ * before its own pushes, 3 k + 4 after. Nodes of the deepest level have only
+ * leaf children and push nothing, so a tree of depth D (the deepest node) needs
+ * 3 (D - 1) + 4 = 3 D + 1 entries: BVH_STACK_SIZE = 3 BVH_MAX_DEPTH + 1.
+ * build_bvh() guarantees depth <= BVH_MAX_DEPTH: it asks Embree for that
+ * maxDepth, checks the depth of the flattened tree, and falls back to a
+ * median-split build (depth about log4(triangles / leaf size)) if Embree cannot
+ * meet it. */
 #ifndef QUASAR_INTERSECT_H
 #define QUASAR_INTERSECT_H
 #include "qcompat.h"
 #include "types.h"
 
-#define BVH_STACK_SIZE 64
+#define BVH_STACK_SIZE (3 * BVH_MAX_DEPTH + 1)
 
 /* 1 + 16 eps = 1 + 2^-20, exactly representable (see "Boxes" above). */
 #define RAY_BOX_ROBUST 1.00000095367431640625f
@@ -67,7 +70,8 @@ QSTATIC_ASSERT(hit_size, sizeof(Hit) == 16); /* kernels write Hit arrays the hos
 typedef struct {
   float ox, oy, oz;
   float ix, iy, iz;    /* safe reciprocal direction */
-  int negx, negy, negz; /* reciprocal direction < 0: the near slab is bmax */
+  int nx, ny, nz;      /* BvhNode.box row of each axis's near plane: 2 a, or 2 a + 1
+                          (the upper bound) where the direction is negative */
   int kx, ky, kz;      /* Woop et al. 2013, section 3: kz = dominant axis of d */
   float sx, sy, sz;    /* shear constants (eq. 4-5) */
   float okx, oky, okz; /* origin permuted by (kx, ky, kz) */
@@ -86,9 +90,9 @@ QFN RayPre ray_prepare(vec3 o, vec3 d) {
   r.ix = ray_safe_inv(d.x);
   r.iy = ray_safe_inv(d.y);
   r.iz = ray_safe_inv(d.z);
-  r.negx = r.ix < 0.0f;
-  r.negy = r.iy < 0.0f;
-  r.negz = r.iz < 0.0f;
+  r.nx = r.ix < 0.0f;
+  r.ny = 2 + (r.iy < 0.0f);
+  r.nz = 4 + (r.iz < 0.0f);
   /* Dominant axis kz; kx, ky follow cyclically, swapped if d[kz] < 0 to keep
    * the winding (and so the sign of the edge functions) consistent. */
   float ax = fabs(d.x), ay = fabs(d.y), az = fabs(d.z);
@@ -152,45 +156,27 @@ QFN int tri_intersect_watertight(vec3 o, vec3 d, QG const TriVerts* tri, float t
   return tri_intersect_pre(&r, tri, tmax, t, u, v);
 }
 
-/* Entry distance into a node's box if the ray meets it within (0, tmax],
- * else a negative number. */
-QFN float ray_box_entry(const RayPre* r, QG const BvhNode* node, float tmax) {
-  float t0x = ((r->negx ? node->bmax[0] : node->bmin[0]) - r->ox) * r->ix;
-  float t1x = ((r->negx ? node->bmin[0] : node->bmax[0]) - r->ox) * r->ix;
-  float t0y = ((r->negy ? node->bmax[1] : node->bmin[1]) - r->oy) * r->iy;
-  float t1y = ((r->negy ? node->bmin[1] : node->bmax[1]) - r->oy) * r->iy;
-  float t0z = ((r->negz ? node->bmax[2] : node->bmin[2]) - r->oz) * r->iz;
-  float t1z = ((r->negz ? node->bmin[2] : node->bmax[2]) - r->oz) * r->iz;
-  float tn = qmax(qmax(t0x, t0y), qmax(t0z, 0.0f));
-  float tf = qmin(qmin(t1x, t1y), qmin(t1z, tmax)) * RAY_BOX_ROBUST;
-  return tn <= tf ? tn : -1.0f;
+/* Entry distances into the four child boxes of node n; lanes the ray does
+ * not enter within (0, tmax] get -1. */
+QFN qf4 ray_box4(const RayPre* r, QG const BvhNode* n, float tmax) {
+  qf4 ox = qf4_splat(r->ox), oy = qf4_splat(r->oy), oz = qf4_splat(r->oz);
+  qf4 ix = qf4_splat(r->ix), iy = qf4_splat(r->iy), iz = qf4_splat(r->iz);
+  qf4 t0x = qf4_mul(qf4_sub(qf4_load(n->box[r->nx]), ox), ix);
+  qf4 t1x = qf4_mul(qf4_sub(qf4_load(n->box[r->nx ^ 1]), ox), ix);
+  qf4 t0y = qf4_mul(qf4_sub(qf4_load(n->box[r->ny]), oy), iy);
+  qf4 t1y = qf4_mul(qf4_sub(qf4_load(n->box[r->ny ^ 1]), oy), iy);
+  qf4 t0z = qf4_mul(qf4_sub(qf4_load(n->box[r->nz]), oz), iz);
+  qf4 t1z = qf4_mul(qf4_sub(qf4_load(n->box[r->nz ^ 1]), oz), iz);
+  qf4 tn = qf4_max(qf4_max(t0x, t0y), qf4_max(t0z, qf4_splat(0.0f)));
+  qf4 tf = qf4_mul(qf4_min(qf4_min(t1x, t1y), qf4_min(t1z, qf4_splat(tmax))), qf4_splat(RAY_BOX_ROBUST));
+  return qf4_le_else(tn, tf, -1.0f);
 }
 
-/* The children of inner node n (side by side at offset, offset + 1) that the
- * ray enters within tmax: returns how many (0, 1, 2); *near is the one to
- * visit first and, when both are entered, *far the other with its entry
- * distance *t_far. */
-QFN int bvh_children(const RayPre* r, QG const BvhNode* nodes, QG const BvhNode* n, float tmax, int* near, int* far,
-                     float* t_far) {
-  int c = n->offset;
-  float t0 = ray_box_entry(r, nodes + c, tmax);
-  float t1 = ray_box_entry(r, nodes + c + 1, tmax);
-  if (t0 >= 0.0f && t1 >= 0.0f) {
-    int first = t0 <= t1;
-    *near = first ? c : c + 1;
-    *far = first ? c + 1 : c;
-    *t_far = first ? t1 : t0;
-    return 2;
-  }
-  *near = t0 >= 0.0f ? c : c + 1;
-  return (t0 >= 0.0f || t1 >= 0.0f) ? 1 : 0;
-}
-
-/* Closest hit. The two children of an inner node lie side by side (at
- * offset and offset + 1): both boxes are tested at the parent, the nearer
- * child is visited first and the farther one pushed with its entry
- * distance, so a popped node is culled against the current closest t
- * without a second box test. */
+/* Closest hit. At each node the four child boxes are tested together; the
+ * leaves the ray enters are intersected at once (their hits shorten the ray
+ * before any subtree is entered), the inner children it enters are pushed
+ * with their entry distances, farthest first, and the nearest is popped next;
+ * a popped node is culled against the current closest t. */
 QFN int bvh_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax, Hit* hit) {
   RayPre r = ray_prepare(o, d);
   int stack[BVH_STACK_SIZE];
@@ -200,26 +186,15 @@ QFN int bvh_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, 
   hit->t = tmax;
   hit->u = 0.0f;
   hit->v = 0.0f;
-  if (ray_box_entry(&r, nodes, tmax) < 0.0f) return 0;
   int ni = 0;
   for (;;) {
     QG const BvhNode* n = nodes + ni;
-    int count = n->count;
-    if (count < 0) {
-      int near, far;
-      float t_far;
-      int entered = bvh_children(&r, nodes, n, hit->t, &near, &far, &t_far);
-      if (entered == 2) {
-        stack[sp] = far;
-        stack_t[sp] = t_far;
-        sp++;
-      }
-      if (entered) {
-        ni = near;
-        continue;
-      }
-    } else {
-      for (int i = n->offset; i < n->offset + count; ++i) {
+    float te[4];
+    qf4_store(ray_box4(&r, n, hit->t), te);
+    for (int c = 0; c < 4; ++c) {
+      int count = n->count[c];
+      if (te[c] < 0.0f || count == 0) continue;
+      for (int i = n->child[c]; i < n->child[c] + count; ++i) {
         float t, u, v;
         if (tri_intersect_pre(&r, tris + i, hit->t, &t, &u, &v)) {
           hit->t = t;
@@ -228,6 +203,18 @@ QFN int bvh_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, 
           hit->prim = tris[i].prim;
         }
       }
+    }
+    int base = sp;
+    for (int c = 0; c < 4; ++c) {
+      float t = te[c];
+      if (t < 0.0f || n->count[c] != 0) continue;
+      int j = sp++;
+      for (; j > base && stack_t[j - 1] < t; --j) {
+        stack[j] = stack[j - 1];
+        stack_t[j] = stack_t[j - 1];
+      }
+      stack[j] = n->child[c];
+      stack_t[j] = t;
     }
     /* Pop the next node that can still hold a closer hit. */
     for (;;) {
@@ -246,22 +233,19 @@ QFN int bvh_occluded(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, v
   RayPre r = ray_prepare(o, d);
   int stack[BVH_STACK_SIZE];
   int sp = 0;
-  if (ray_box_entry(&r, nodes, tmax) < 0.0f) return 0;
   int ni = 0;
   for (;;) {
     QG const BvhNode* n = nodes + ni;
-    int count = n->count;
-    if (count < 0) {
-      int near, far;
-      float t_far;
-      int entered = bvh_children(&r, nodes, n, tmax, &near, &far, &t_far);
-      if (entered == 2) stack[sp++] = far;
-      if (entered) {
-        ni = near;
+    float te[4];
+    qf4_store(ray_box4(&r, n, tmax), te);
+    for (int c = 0; c < 4; ++c) {
+      if (te[c] < 0.0f) continue;
+      int count = n->count[c];
+      if (count == 0) {
+        stack[sp++] = n->child[c];
         continue;
       }
-    } else {
-      for (int i = n->offset; i < n->offset + count; ++i) {
+      for (int i = n->child[c]; i < n->child[c] + count; ++i) {
         float t, u, v;
         if (tri_intersect_pre(&r, tris + i, tmax, &t, &u, &v)) return 1;
       }

@@ -4,7 +4,7 @@
  * used by both sides (X-macro): add a field here when a struct grows.
  * QL_SIZE(T) is an entry for sizeof(T); QL_FIELD(T, f) for the offset of f. */
 #define QUASAR_LAYOUT_FIELDS \
-  QL_SIZE(BvhNode) QL_FIELD(BvhNode, offset) QL_FIELD(BvhNode, bmax) QL_FIELD(BvhNode, count) \
+  QL_SIZE(BvhNode) QL_FIELD(BvhNode, child) QL_FIELD(BvhNode, count) \
   QL_SIZE(TriVerts) QL_FIELD(TriVerts, prim) QL_FIELD(TriVerts, p1) QL_FIELD(TriVerts, p2) \
   QL_SIZE(TriShade) QL_FIELD(TriShade, material) QL_FIELD(TriShade, light) QL_FIELD(TriShade, flags) \
   QL_FIELD(TriShade, uv) QL_FIELD(TriShade, area) QL_FIELD(TriShade, medium) \

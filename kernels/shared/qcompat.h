@@ -50,6 +50,33 @@
 QFN float qmin(float a, float b) { return a < b ? a : b; }
 QFN float qmax(float a, float b) { return a > b ? a : b; }
 
+/* Four float lanes, for testing the four child boxes of a BVH node at once
+ * (intersect.h): OpenCL's float4, which PoCL maps to SSE/AVX registers, and
+ * a plain array on the host. Only IEEE-exact lane-wise operations, min and
+ * max by comparison as qmin/qmax, so both sides agree bit for bit. */
+#ifdef __OPENCL_VERSION__
+typedef float4 qf4;
+QFN qf4 qf4_load(QG const float* p) { return vload4(0, p); }
+QFN void qf4_store(qf4 a, float* p) { vstore4(a, 0, p); }
+QFN qf4 qf4_splat(float s) { return (float4)(s); }
+QFN qf4 qf4_sub(qf4 a, qf4 b) { return a - b; }
+QFN qf4 qf4_mul(qf4 a, qf4 b) { return a * b; }
+QFN qf4 qf4_min(qf4 a, qf4 b) { return select(b, a, a < b); }
+QFN qf4 qf4_max(qf4 a, qf4 b) { return select(b, a, a > b); }
+/* Lanes of a where a <= b, else s. */
+QFN qf4 qf4_le_else(qf4 a, qf4 b, float s) { return select((float4)(s), a, a <= b); }
+#else
+typedef struct { float s[4]; } qf4;
+QFN qf4 qf4_load(const float* p) { qf4 r; for (int i = 0; i < 4; ++i) r.s[i] = p[i]; return r; }
+QFN void qf4_store(qf4 a, float* p) { for (int i = 0; i < 4; ++i) p[i] = a.s[i]; }
+QFN qf4 qf4_splat(float s) { qf4 r; for (int i = 0; i < 4; ++i) r.s[i] = s; return r; }
+QFN qf4 qf4_sub(qf4 a, qf4 b) { for (int i = 0; i < 4; ++i) a.s[i] -= b.s[i]; return a; }
+QFN qf4 qf4_mul(qf4 a, qf4 b) { for (int i = 0; i < 4; ++i) a.s[i] *= b.s[i]; return a; }
+QFN qf4 qf4_min(qf4 a, qf4 b) { for (int i = 0; i < 4; ++i) a.s[i] = qmin(a.s[i], b.s[i]); return a; }
+QFN qf4 qf4_max(qf4 a, qf4 b) { for (int i = 0; i < 4; ++i) a.s[i] = qmax(a.s[i], b.s[i]); return a; }
+QFN qf4 qf4_le_else(qf4 a, qf4 b, float s) { for (int i = 0; i < 4; ++i) a.s[i] = a.s[i] <= b.s[i] ? a.s[i] : s; return a; }
+#endif
+
 typedef struct { float x, y, z; } vec3;
 
 QFN vec3 v3(float x, float y, float z) { vec3 r; r.x = x; r.y = y; r.z = z; return r; }

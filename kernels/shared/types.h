@@ -12,16 +12,30 @@
 
 /* ---- BVH (host/bvh flattens Embree's tree into these) ------------------- */
 
-/* A node of the binary BVH, 32 bytes. Inner node: the two children lie side
- * by side at `offset` and `offset` + 1 (one 64-byte read tests both boxes),
- * `count` = -(split axis + 1).
- * Leaf: `offset` is the first triangle in the reordered array, `count` > 0. */
+/* A node of the 4-wide BVH, 128 bytes (two cache lines). It holds the boxes
+ * of up to four children in lanes, one row of four floats per box plane:
+ * box[2 a][c] is the lower bound of child c on axis a, box[2 a + 1][c] the
+ * upper one, so that traversal tests all four boxes with float4 arithmetic
+ * and picks each axis's near plane row by the sign of the ray direction.
+ * Lane c: count[c] > 0 is a leaf of count[c] triangles starting at child[c]
+ * in the reordered triangle array; count[c] == 0 an inner node, child[c] its
+ * index in the node array; an empty lane has count 0 and an inverted box
+ * (lower BVH_EMPTY_LO, upper BVH_EMPTY_HI) that no ray enters.
+ * Node 0 is the root. */
 typedef struct {
-  float bmin[3];
-  int offset;
-  float bmax[3];
-  int count;
+  float box[6][4];
+  int child[4];
+  int count[4];
 } BvhNode;
+
+/* Deepest node (edges from the root) build_bvh allows: the traversal stack
+ * of intersect.h holds 3 BVH_MAX_DEPTH + 1 entries. */
+#define BVH_MAX_DEPTH 21
+/* Box of an empty lane: inverted on every axis, so that for every ray the
+ * near plane's distance exceeds the far one's, and finite (its products with
+ * RAY_INV_BIG stay below FLT_MAX) for builds with finite-only maths. */
+#define BVH_EMPTY_LO 1.0e18f
+#define BVH_EMPTY_HI (-1.0e18f)
 
 /* A triangle as traversal reads it, 48 bytes, in BVH leaf order. */
 typedef struct {
@@ -233,7 +247,7 @@ typedef struct {
 #define LAYER_COUNT 6
 
 /* ---- Layout checks, same numbers on both sides ---------------------------- */
-QSTATIC_ASSERT(bvhnode_size, sizeof(BvhNode) == 32);
+QSTATIC_ASSERT(bvhnode_size, sizeof(BvhNode) == 128);
 QSTATIC_ASSERT(triverts_size, sizeof(TriVerts) == 48);
 QSTATIC_ASSERT(trishade_size, sizeof(TriShade) == 80);
 QSTATIC_ASSERT(material_size, sizeof(Material) == 80);

@@ -11,7 +11,7 @@
 //  - a ray spawned with offset_ray_origin never re-hits its own triangle, never
 //    hits a convex mesh on the outer side, always hits it on the inner side;
 //  - non-finite input is rejected naming the triangle; 0 and 1 triangles work;
-//    coordinates over many orders of magnitude keep depth <= BVH_STACK_SIZE.
+//    coordinates over many orders of magnitude keep depth <= BVH_MAX_DEPTH.
 // Seeds are fixed; QUASAR_TEST_SEED overrides.
 #include <embree3/rtcore.h>
 #include <gtest/gtest.h>
@@ -388,7 +388,7 @@ TEST(Bvh, MatchesEmbree) {
       Mesh m = scaled(unit, s, c);
       std::vector<float> pos = m.pos();
       FlatBvh bvh = build_bvh(pos.data(), m.tris.size());
-      ASSERT_LE(bvh.depth, BVH_STACK_SIZE);
+      ASSERT_LE(bvh.depth, BVH_MAX_DEPTH);
       EmbreeScene ref(m);
       Judge judge{m};
       std::vector<TriVerts> flat(m.tris.size());
@@ -628,7 +628,7 @@ TEST(Bvh, DepthBoundOnSkewedInput) {
   std::vector<float> pos = m.pos();
   FlatBvh bvh = build_bvh(pos.data(), m.tris.size());
   std::printf("  depth %d%s\n", bvh.depth, bvh.fallback ? " (median-split fallback)" : "");
-  ASSERT_LE(bvh.depth, BVH_STACK_SIZE);
+  ASSERT_LE(bvh.depth, BVH_MAX_DEPTH);
   EmbreeScene ref(m);
   std::mt19937 rng(test_seed(5));
   std::uniform_real_distribution<float> u(-0.9f, 0.9f);
@@ -654,10 +654,11 @@ TEST(Bvh, MedianSplitFallback) {
   std::vector<float> pos = m.pos();
   BvhBuildOptions opt;
   opt.max_leaf_size = 8;
-  opt.max_depth = 10;  // ceil(log2(5000 / 8)) = 10; SAH with Embree's 8-level margin cannot
+  opt.max_depth = 4;  // quarters: 5000 -> 1250 -> 313 -> 79 -> 20 at depth 4 -> leaves of 5;
+                      // SAH with Embree's 8-level margin cannot
   FlatBvh bvh = build_bvh(pos.data(), m.tris.size(), opt);
   EXPECT_TRUE(bvh.fallback);
-  EXPECT_LE(bvh.depth, 10);
+  EXPECT_LE(bvh.depth, 4);
   std::vector<TriVerts> flat(m.tris.size());
   for (size_t i = 0; i < m.tris.size(); ++i) flat[i] = tri_of(m, (int)i);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
@@ -675,13 +676,15 @@ TEST(Bvh, MedianSplitFallback) {
     bad += !((h.prim < 0) == (b.prim < 0) && (h.prim < 0 || as_uint(h.t) == as_uint(b.t)));
   }
   EXPECT_EQ(bad, 0);
-  opt.max_depth = 5;
+  opt.max_depth = 3;
   EXPECT_THROW(build_bvh(pos.data(), m.tris.size(), opt), std::invalid_argument);
 }
 
-// The flattened layout: the children of an inner node side by side at offset
-// and offset + 1, after their parent; every triangle once, each leaf's
-// triangles contiguous, boxes contain their triangles, inner counts encode an axis.
+// The flattened layout: node 0 the root, every other node the inner child of
+// exactly one lane, after its parent; every triangle in exactly one leaf lane,
+// each leaf's triangles contiguous; child boxes within their parent's,
+// triangles strictly inside their leaf's box; empty lanes inverted; depth as
+// reported.
 TEST(Bvh, LayoutInvariants) {
   Mesh m = icosphere(4);
   std::vector<float> pos = m.pos();
@@ -696,38 +699,47 @@ TEST(Bvh, LayoutInvariants) {
     size_t next_tri = 0;
     for (size_t i = 0; i < bvh.nodes.size(); ++i) {
       const BvhNode& n = bvh.nodes[i];
+      if (i > 0) ASSERT_EQ(parents[i], 1) << "node " << i << " must have one parent before it";
       max_depth = std::max(max_depth, depth[i]);
-      if (n.count < 0) {
-        ASSERT_GE(n.count, -3);
-        ASSERT_GT(n.offset, (int)i);
-        ASSERT_LT(n.offset + 1, (int)bvh.nodes.size());
-        depth[n.offset] = depth[n.offset + 1] = depth[i] + 1;
-        ++parents[n.offset];
-        ++parents[n.offset + 1];
-        for (int c : {n.offset, n.offset + 1})
-          for (int a = 0; a < 3; ++a) {
-            EXPECT_LE(n.bmin[a], bvh.nodes[c].bmin[a]);
-            EXPECT_GE(n.bmax[a], bvh.nodes[c].bmax[a]);
-          }
-      } else {
-        ASSERT_GE(n.count, 1);
-        ASSERT_LE(n.count, leaf);
-        ASSERT_LE((size_t)(n.offset + n.count), m.tris.size());
-        next_tri += n.count;
-        for (int j = n.offset; j < n.offset + n.count; ++j) {
+      for (int c = 0; c < 4; ++c) {
+        float lo[3], hi[3];
+        for (int a = 0; a < 3; ++a) lo[a] = n.box[2 * a][c], hi[a] = n.box[2 * a + 1][c];
+        if (lo[0] == BVH_EMPTY_LO) {
+          for (int a = 0; a < 3; ++a) EXPECT_TRUE(lo[a] == BVH_EMPTY_LO && hi[a] == BVH_EMPTY_HI);
+          EXPECT_EQ(n.count[c], 0);
+          continue;
+        }
+        if (n.count[c] == 0) {
+          ASSERT_GT(n.child[c], (int)i);
+          ASSERT_LT(n.child[c], (int)bvh.nodes.size());
+          depth[n.child[c]] = depth[i] + 1;
+          ++parents[n.child[c]];
+          const BvhNode& ch = bvh.nodes[n.child[c]];
+          for (int k = 0; k < 4; ++k)
+            if (ch.box[0][k] != BVH_EMPTY_LO)
+              for (int a = 0; a < 3; ++a) {
+                EXPECT_LE(lo[a], ch.box[2 * a][k]);
+                EXPECT_GE(hi[a], ch.box[2 * a + 1][k]);
+              }
+          continue;
+        }
+        ASSERT_GE(n.count[c], 1);
+        ASSERT_LE(n.count[c], leaf);
+        ASSERT_LE((size_t)(n.child[c] + n.count[c]), m.tris.size());
+        next_tri += n.count[c];
+        for (int j = n.child[c]; j < n.child[c] + n.count[c]; ++j) {
           const TriVerts& t = bvh.tris[j];
           ++seen[t.prim];
           const float* pv[3] = {t.p0, t.p1, t.p2};
           for (int k = 0; k < 3; ++k)
             for (int a = 0; a < 3; ++a) {
               EXPECT_EQ(pv[k][a], pos[9 * t.prim + 3 * k + a]);
-              EXPECT_LT(n.bmin[a], pv[k][a]);  // strictly: boxes are padded
-              EXPECT_GT(n.bmax[a], pv[k][a]);
+              EXPECT_LT(lo[a], pv[k][a]);  // strictly: boxes are padded
+              EXPECT_GT(hi[a], pv[k][a]);
             }
         }
       }
     }
-    for (size_t i = 1; i < parents.size(); ++i) ASSERT_EQ(parents[i], 1) << "node " << i << " must have one parent";
     EXPECT_EQ(next_tri, m.tris.size());
     for (int s : seen) ASSERT_EQ(s, 1);
     EXPECT_EQ(max_depth, bvh.depth);
