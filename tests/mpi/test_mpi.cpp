@@ -205,14 +205,7 @@ std::vector<double> csv_numbers(const std::string& path) {
 TEST(Mpi, IlluminanceMapsHoldEveryRanksPhotons) {
   Workdir w("quasar_mpi_");
   // A black sensor sphere around a point light (tests/render/test_illuminance.cpp).
-  const std::string scene = w / "dome.json";
-  std::ofstream(scene) << R"({
-    "camera": {"position": [0, 0, 0], "look_at": [0, 0, 1], "fov": 60, "resolution": [8, 8]},
-    "materials": {"black": {"diffuse": [0, 0, 0]}},
-    "objects": [{"shape": "sphere", "name": "dome", "center": [0, 0, 0], "radius": 2, "subdivisions": 2,
-                 "material": "black", "sensor": true}],
-    "lights": [{"type": "point", "position": [0.3, -0.2, 0.1], "intensity": [3, 3, 3]}]
-  })";
+  const std::string scene = std::string(QUASAR_SOURCE_DIR) + "/tests/data/sensor_dome.json";
   const std::vector<std::string> args = {"--method", "standard", "--spp", "4", "--photons", "50000"};
   std::vector<std::string> one = {"render", scene, "--out", w / "one.exr", "--quiet"}, two = {"render", scene, "--out", w / "two.exr"};
   one.insert(one.end(), args.begin(), args.end());

@@ -9,14 +9,7 @@
 namespace quasar::test {
 
 TEST(Illuminance, SensorSphereAroundPointLight) {
-  const char* json = R"({
-    "camera": {"position": [0, 0, 0], "look_at": [0, 0, 1], "fov": 60, "resolution": [8, 8]},
-    "materials": {"black": {"diffuse": [0, 0, 0]}},
-    "objects": [{"shape": "sphere", "name": "dome", "center": [0, 0, 0], "radius": 2, "subdivisions": 2,
-                 "material": "black", "sensor": true}],
-    "lights": [{"type": "point", "position": [0.3, -0.2, 0.1], "intensity": [3, 3, 3]}]
-  })";
-  Scene scene = load_scene_from_string(json, "dome.json", ".");
+  Scene scene = load_scene(std::string(QUASAR_SOURCE_DIR) + "/tests/data/sensor_dome.json");
   ASSERT_EQ(scene.sensors.size(), 1u);
   ClContext& cl = test_context();
   RenderOptions o;
