@@ -18,7 +18,9 @@
  * event does not increase nd; in the main variant a later Fs volume vertex
  * gathers nothing (the rules give Fd only), so only the first volume vertex
  * is ever used, while the alternative variant gathers E0 at every volume
- * vertex before the first Fd scattering (bounded by max_depth). */
+ * vertex before the first Fd scattering (bounded by max_depth). Each volume
+ * gather is corrected for the part of its ball beyond the plane of the last
+ * surface the path left inside the medium (volume_gather.h). */
 #ifndef QUASAR_PHOTON_INTEGRATOR_H
 #define QUASAR_PHOTON_INTEGRATOR_H
 #include "path_integrator.h"
@@ -96,6 +98,17 @@ QFN void gather_photons(const SceneView* s, QG const Photon* ph, const SurfaceHi
   out->v[LAYER_ED] = vadd(out->v[LAYER_ED], vmul(T, acc[TAG_ED]));
 }
 
+#if QF_MEDIA
+/* After a surface event that sends the path along `d` into medium `med`
+ * (or vacuum, -1): the surface's plane, its normal turned away from d, is the
+ * boundary the next volume gathers are corrected against (volume_gather.h). */
+QFN void camera_plane_after(const SurfaceHit* sh, vec3 d, int med, int* has_plane, vec3* plane_p, vec3* plane_n) {
+  *has_plane = med >= 0;
+  *plane_p = sh->p;
+  *plane_n = vdot(sh->ng, d) > 0.0f ? vneg(sh->ng) : sh->ng;
+}
+#endif
+
 /* One camera path of the photon methods; adds its layers into *out. */
 QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, vec3 d, Rng* rng, Layers* out) {
   QC const RenderParams* p = s->p;
@@ -109,6 +122,10 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
 #if QF_MEDIA
   med = p->camera_medium;
   int crossings = 0;
+  /* The last surface the path left into a medium: a point of its plane and
+   * the unit normal facing away from the medium (no plane yet: has_plane 0). */
+  int has_plane = 0;
+  vec3 plane_p = v3s(0.0f), plane_n = v3s(0.0f);
 #endif
   for (int depth = 0; depth <= p->max_depth; ++depth) {
     Hit h;
@@ -155,6 +172,10 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
             acc[tag] = one[tag];
           }
         }
+        if (has_plane) {
+          float frac = volume_ball_inside_fraction(vdot(vsub(plane_p, x), plane_n), p->radius);
+          Tv = vscale(Tv, 1.0f / frac);
+        }
         out->v[LAYER_E0] = vadd(out->v[LAYER_E0], vmul(Tv, acc[TAG_E0]));
         out->v[LAYER_EQC] = vadd(out->v[LAYER_EQC], vmul(Tv, acc[TAG_EQC]));
         out->v[LAYER_ED] = vadd(out->v[LAYER_ED], vmul(Tv, acc[TAG_ED]));
@@ -184,6 +205,8 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
       int nb = pass_null_boundary(s, &sh, d, &med, &o, &crossings);
       if (nb < 0) break;
       if (nb > 0) {
+        /* A medium's boundary; not a transparent sensor within a medium. */
+        if (s->shade[sh.prim].medium >= 0) camera_plane_after(&sh, d, med, &has_plane, &plane_p, &plane_n);
         depth -= 1;
         continue;
       }
@@ -226,6 +249,7 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
     if (b.spec_kind == SPEC_DIELECTRIC) T = vscale(T, bsdf_radiance_scale(&b, wo_l, bs.wi));
 #if QF_MEDIA
     med = medium_after(s, sh.prim, wi, med);
+    camera_plane_after(&sh, wi, med, &has_plane, &plane_p, &plane_n);
 #endif
     o = offset_ray_origin_scaled(sh.p, sh.ng, wi, s->p->ray_eps);
     d = wi;

@@ -16,11 +16,35 @@
  * not by the weight that already holds sigma_s. Only photons without a
  * surface normal (PHOTON_NRM_NONE) are volume photons. Fixed radius only: a
  * k-nearest query would mix in surface photons. tests/cpu/test_volume_gather.cpp
- * checks the normalisation on a uniform isotropic photon cloud. */
+ * checks the normalisation on a uniform isotropic photon cloud.
+ *
+ * Boundary correction. Near the surface of a medium the ball sticks out of
+ * it, where no photon can be, and dividing by the whole ball's volume
+ * underestimates L_s, by up to half at the surface: a camera ray entering a
+ * dense medium (mean free path << r) has its first vertex within a mean free
+ * path of the surface, so this bias was the largest error of the photon
+ * methods on the plate of figure 2 (both about 22 % dark under the plate at
+ * the default radius). The camera path knows the plane of the last surface it
+ * left inside the medium (its boundary or a wall within it); at depth h below
+ * that plane only the ball's part below it can hold photons, so the estimate
+ * is divided by that part's volume instead (volume_ball_inside_fraction).
+ * Exact for a plane boundary; a curved one or a second face within r (an edge,
+ * a plate thinner than 2 r) is not corrected. */
 #ifndef QUASAR_VOLUME_GATHER_H
 #define QUASAR_VOLUME_GATHER_H
 #include "kdtree.h"
 #include "hg.h"
+
+/* The fraction of a ball of radius r whose centre is at depth h below a
+ * plane that lies on the plane's inner side: 1 for h >= r, 1/2 at h = 0
+ * (h < 0, a centre rounded just outside, is taken as 0). A cap of height
+ * c = r - h has volume pi c^2 (3 r - c) / 3. */
+QFN float volume_ball_inside_fraction(float h, float r) {
+  if (!(h < r)) return 1.0f;
+  float c = r - qmax(h, 0.0f);
+  float x = c / r;
+  return 1.0f - 0.25f * x * x * (3.0f - x);
+}
 
 /* Per tag (TAG_E0, TAG_EQC, TAG_ED) into acc[0..2]; take[tag] = 0 skips it. */
 QFN void volume_gather(QG const Photon* ph, int count, vec3 x, vec3 wo, float g, float r, const int* take,

@@ -68,4 +68,48 @@ TEST(VolumeGather, UniformIsotropicCloudIsNormalised) {
   }
 }
 
+// Near a plane boundary the ball sticks out of the medium: photons uniform in
+// the half cube z < 0 give, at depth h below z = 0, the density times the
+// ball's inside fraction, which volume_ball_inside_fraction must undo.
+TEST(VolumeGather, BallInsideFractionUndoesThePlaneCut) {
+  EXPECT_FLOAT_EQ(volume_ball_inside_fraction(0.0f, 1.0f), 0.5f);
+  EXPECT_FLOAT_EQ(volume_ball_inside_fraction(1.0f, 1.0f), 1.0f);
+  EXPECT_FLOAT_EQ(volume_ball_inside_fraction(2.0f, 1.0f), 1.0f);
+  EXPECT_FLOAT_EQ(volume_ball_inside_fraction(-0.1f, 1.0f), 0.5f);
+  // Monotone between.
+  for (float h = 0.0f; h < 1.0f; h += 0.05f)
+    EXPECT_LT(volume_ball_inside_fraction(h, 1.0f), volume_ball_inside_fraction(h + 0.05f, 1.0f));
+  std::mt19937 gen(777);
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  const int n = 400000;
+  const float phi = 0.01f;
+  std::vector<Photon> ph;
+  for (int i = 0; i < n; ++i) {
+    Photon p{};
+    p.pos[0] = 2.0f * u(gen) - 1.0f;
+    p.pos[1] = 2.0f * u(gen) - 1.0f;
+    p.pos[2] = -u(gen);  // half cube [-1, 1]^2 x [-1, 0], V = 4
+    vstore3(p.wi, sample_uniform_sphere(u(gen), u(gen)));
+    p.power[0] = p.power[1] = p.power[2] = phi;
+    p.tag = TAG_ED;
+    p.nrm = PHOTON_NRM_NONE;
+    ph.push_back(p);
+  }
+  build_photon_kdtree(ph);
+  const double want = n * phi / (4.0 * M_PI * 4.0);
+  const float r = 0.3f;
+  int take[3] = {1, 1, 1};
+  for (float h : {0.0f, 0.05f, 0.15f, 0.3f}) {
+    vec3 x = v3(0.1f, -0.05f, -h), acc[3];
+    volume_gather(ph.data(), (int)ph.size(), x, v3(0, 0, 1), 0.0f, r, take, acc);
+    double got = acc[2].x / volume_ball_inside_fraction(h, r);
+    // Poisson: relative sd 1 / sqrt(expected count in the inside part).
+    double count = n / 4.0 * (4.0 / 3.0 * M_PI * r * r * r) * volume_ball_inside_fraction(h, r);
+    double z = (got / want - 1.0) * std::sqrt(count);
+    std::printf("plane-cut gather depth %.2f r: %.5f vs %.5f (z %.2f), uncorrected %.5f\n", h / r, got, want, z,
+                acc[2].x);
+    EXPECT_LT(std::fabs(z), 4.0) << "h " << h;
+  }
+}
+
 }  // namespace quasar

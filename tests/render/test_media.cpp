@@ -205,3 +205,87 @@ TEST(Media, QuasiSpecularMediumSlabMatchesPathTracer) {
 }
 
 }  // namespace quasar::test
+
+namespace quasar::test {
+
+namespace {
+
+// The plate of figure 2 (scenes/plate_hg.json: 3 mm of dense HG medium,
+// sigma_s 7.5 /mm, g 0.9, behind a dielectric boundary of IOR 1.5, on a
+// checkerboard), seen from closer so the plate fills most of a small image,
+// and with a larger lamp: the path tracer cannot do next-event estimation
+// through the dielectric, so only paths that leave the plate and hit the
+// lamp count, and a larger lamp makes the reference affordable in a test.
+Scene plate_scene() {
+  const char* json = R"({
+    "camera": {"position": [0, 0.09, -0.07], "look_at": [0, 0, 0.005], "fov": 40, "resolution": [24, 16]},
+    "materials": {
+      "paper": {"diffuse": {"checker": {"a": [0.8, 0.8, 0.8], "b": [0.08, 0.08, 0.08], "size": 0.01}}},
+      "plate": {"dielectric": {"ior": 1.5}},
+      "lamp": {}
+    },
+    "objects": [
+      {"shape": "quad", "center": [0, 0, 0], "u": [0.15, 0, 0], "v": [0, 0, -0.15], "material": "paper"},
+      {"shape": "box", "min": [-0.04, 0.0001, -0.04], "max": [0.04, 0.0031, 0.04], "material": "plate",
+       "medium": {"sigma_s": [7500, 7500, 7500], "sigma_a": [0, 0, 0], "g": 0.9, "phase": "quasi_specular"}},
+      {"shape": "sphere", "center": [0.03, 0.12, 0.05], "radius": 0.06, "subdivisions": 3, "material": "lamp",
+       "emission": {"radiance": [2, 2, 2]}}
+    ]
+  })";
+  return load_scene_from_string(json, "plate_small.json", ".");
+}
+
+const PassSet& plate_reference() {
+  static PassSet ref = [] {
+    RenderOptions opt;
+    opt.method = Method::PathTrace;
+    opt.seed = render_seed(4000);
+    opt.spp_per_pass = 128;
+    opt.max_depth = 256;
+    PassSet s = render_passes(plate_scene(), opt, 16, 24, 16, kReflected);
+    expect_finite(s);
+    return s;
+  }();
+  return ref;
+}
+
+RenderOptions plate_photon_options(Method m) {
+  RenderOptions o;
+  o.method = m;
+  o.bdd = 1;  // figure 2's setting
+  o.photons = 100000;
+  o.seed = render_seed(88);
+  o.spp_per_pass = 8;
+  o.max_depth = 256;
+  // 1 mm: below the plate's thickness (3 mm) and the transport mean free
+  // path (1.3 mm), where the radiance in the plate varies; the part of the
+  // ball above the plate's top face is corrected for (volume_gather.h).
+  o.radius = 0.001;
+  return o;
+}
+
+void expect_plate_matches(const PassSet& got, const char* what) {
+  expect_finite(got);
+  BlockComparison c = compare_blocks(got, plate_reference(), 4);
+  std::printf("%-30s relMSE %.2e (noise %.2e)  max|z| %.2f over %d blocks  mean ratio %.4f\n  largest:%s\n", what,
+              c.rel_mse, c.noise_rel_mse, c.max_abs_z, c.blocks, c.mean_ratio, c.worst.c_str());
+  EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what;
+  EXPECT_LT(c.rel_mse, 1.5 * c.noise_rel_mse + 3e-4) << what;
+  EXPECT_NEAR(c.mean_ratio, 1.0, 0.03) << what;
+}
+
+}  // namespace
+
+// Issue 6: the standard volume method and the quasi-specular medium, both at
+// BDD 1 as in figure 2, converge to the path-traced plate.
+TEST(Media, PlateStandardAndQuasiSpecularMatchPathTracer) {
+  Scene scene = plate_scene();
+  PassSet s = render_passes(scene, plate_photon_options(Method::Standard), 16, 24, 16, kReflected);
+  expect_plate_matches(s, "plate standard bdd 1");
+  RenderOptions q = plate_photon_options(Method::QuasiSpecular);
+  q.variant = Variant::Main;
+  s = render_passes(scene, q, 16, 24, 16, kReflected);
+  expect_plate_matches(s, "plate qs medium main bdd 1");
+}
+
+}  // namespace quasar::test
