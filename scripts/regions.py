@@ -38,11 +38,19 @@ def main():
             mask = mat == materials[mname]
             if cond.startswith("y<"):
                 mask &= ch["P.G"] < float(cond[2:])
-        out = oiio.ImageOutput.create(f"{outdir}/mask_{name}.png")
-        img = (mask.astype(np.uint8) * 255)
-        out.open(f"{outdir}/mask_{name}.png", oiio.ImageSpec(img.shape[1], img.shape[0], 1, "uint8"))
-        out.write_image(img)
+        path = f"{outdir}/mask_{name}.png"
+        out = oiio.ImageOutput.create(path)
+        # (height, width, 1), contiguous: OpenImageIO 2.4's write_image
+        # scrambles a 2-D array (the masks of the first figure-1 and figure-2
+        # tables were garbage: 3x too many pixels, in stripes).
+        img = np.ascontiguousarray((mask.astype(np.uint8) * 255)[:, :, None])
+        out.open(path, oiio.ImageSpec(img.shape[1], img.shape[0], 1, "uint8"))
+        if not out.write_image(img):
+            sys.exit(f"regions.py: cannot write {path}: {out.geterror()}")
         out.close()
+        back = oiio.ImageBuf(path).get_pixels(oiio.UINT8)[:, :, 0]
+        if not np.array_equal(back > 0, mask):
+            sys.exit(f"regions.py: {path} does not read back as written")
         print(f"{name} {int(mask.sum())}")
 
 
