@@ -8,7 +8,8 @@
 // figure is the best of --reps runs (default 2), and Embree is re-measured
 // beside each contender so the ratios hold under a varying machine load.
 //   scripts/bench-trace.sh [--level 8] [--rays 1000000] [--threads 2]
-//                          [--leaf 8] [--sweep 1,2,4,8,16] [--device SEL] [--no-device]
+//                          [--leaf 8] [--sweep 1,2,4,8,16] [--traversal-cost 1]
+//                          [--device SEL] [--no-device]
 #include <embree3/rtcore.h>
 
 #include <stdlib.h>
@@ -242,6 +243,7 @@ std::vector<int> parse_list(const std::string& s) {
 
 int run(int argc, char** argv) {
   int level = 8, threads = 2, leaf = BvhBuildOptions{}.max_leaf_size, reps = 2;
+  float traversal_cost = BvhBuildOptions{}.traversal_cost;
   size_t n_rays = 1000000;
   std::string device_sel;
   bool use_device = true;
@@ -256,6 +258,7 @@ int run(int argc, char** argv) {
     else if (a == "--rays") n_rays = (size_t)std::stod(next());
     else if (a == "--threads") threads = std::stoi(next());
     else if (a == "--leaf") leaf = std::stoi(next());
+    else if (a == "--traversal-cost") traversal_cost = std::stof(next());
     else if (a == "--reps") reps = std::stoi(next());
     else if (a == "--sweep") sweep = parse_list(next());
     else if (a == "--device") device_sel = next();
@@ -305,6 +308,7 @@ int run(int argc, char** argv) {
   for (int lf : sweep) {
     BvhBuildOptions opt;
     opt.max_leaf_size = lf;
+    opt.traversal_cost = traversal_cost;
     FlatBvh bvh = build_bvh(pos.data(), mesh.tris.size(), opt);
     // Embree is re-measured next to each contender, best of `reps` each, so
     // that the ratios compare runs made under the same machine load.
@@ -342,6 +346,7 @@ int run(int argc, char** argv) {
     // The IEEE build (no fast-math, what the bit-exact device test uses), last leaf size.
     BvhBuildOptions opt;
     opt.max_leaf_size = sweep.back();
+    opt.traversal_cost = traversal_cost;
     FlatBvh bvh = build_bvh(pos.data(), mesh.tris.size(), opt);
     std::vector<int> pe;
     double te = 1e30;

@@ -172,14 +172,14 @@ QFN qf4 ray_box4(const RayPre* r, QG const BvhNode* n, float tmax) {
   return qf4_le_else(tn, tf, -1.0f);
 }
 
-/* Closest hit. At each node the four child boxes are tested together; the
- * leaves the ray enters are intersected at once (their hits shorten the ray
- * before any subtree is entered), the inner children it enters are pushed
- * with their entry distances, farthest first, and the nearest is popped next;
- * a popped node is culled against the current closest t. */
+/* Closest hit. At each node the four child boxes are tested together and
+ * the children the ray enters, leaves and inner nodes alike, are pushed with
+ * their entry distances, farthest first; the nearest is popped next, and a
+ * popped child is culled against the current closest t. */
 QFN int bvh_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax, Hit* hit) {
   RayPre r = ray_prepare(o, d);
-  int stack[BVH_STACK_SIZE];
+  int stack[BVH_STACK_SIZE];       /* child: node index or first triangle */
+  int stack_count[BVH_STACK_SIZE]; /* 0: inner node, else leaf triangles */
   float stack_t[BVH_STACK_SIZE];
   int sp = 0;
   hit->prim = -1;
@@ -191,10 +191,31 @@ QFN int bvh_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, 
     QG const BvhNode* n = nodes + ni;
     float te[4];
     qf4_store(ray_box4(&r, n, hit->t), te);
+    int base = sp;
     for (int c = 0; c < 4; ++c) {
-      int count = n->count[c];
-      if (te[c] < 0.0f || count == 0) continue;
-      for (int i = n->child[c]; i < n->child[c] + count; ++i) {
+      float t = te[c];
+      if (t < 0.0f) continue;
+      int j = sp++;
+      for (; j > base && stack_t[j - 1] < t; --j) {
+        stack[j] = stack[j - 1];
+        stack_count[j] = stack_count[j - 1];
+        stack_t[j] = stack_t[j - 1];
+      }
+      stack[j] = n->child[c];
+      stack_count[j] = n->count[c];
+      stack_t[j] = t;
+    }
+    /* Pop until a node that can still hold a closer hit, testing leaves. */
+    for (;;) {
+      if (sp == 0) return hit->prim >= 0;
+      --sp;
+      if (stack_t[sp] > hit->t * RAY_BOX_ROBUST) continue;
+      int count = stack_count[sp];
+      if (count == 0) {
+        ni = stack[sp];
+        break;
+      }
+      for (int i = stack[sp]; i < stack[sp] + count; ++i) {
         float t, u, v;
         if (tri_intersect_pre(&r, tris + i, hit->t, &t, &u, &v)) {
           hit->t = t;
@@ -202,27 +223,6 @@ QFN int bvh_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, 
           hit->v = v;
           hit->prim = tris[i].prim;
         }
-      }
-    }
-    int base = sp;
-    for (int c = 0; c < 4; ++c) {
-      float t = te[c];
-      if (t < 0.0f || n->count[c] != 0) continue;
-      int j = sp++;
-      for (; j > base && stack_t[j - 1] < t; --j) {
-        stack[j] = stack[j - 1];
-        stack_t[j] = stack_t[j - 1];
-      }
-      stack[j] = n->child[c];
-      stack_t[j] = t;
-    }
-    /* Pop the next node that can still hold a closer hit. */
-    for (;;) {
-      if (sp == 0) return hit->prim >= 0;
-      --sp;
-      if (stack_t[sp] <= hit->t * RAY_BOX_ROBUST) {
-        ni = stack[sp];
-        break;
       }
     }
   }
