@@ -7,6 +7,9 @@
 // threads (std::thread, blocks of 256 rays from an atomic counter). Every
 // figure is the best of --reps runs (default 2), and Embree is re-measured
 // beside each contender so the ratios hold under a varying machine load.
+// The last column compares process CPU time instead of wall time (both sides
+// run on all --threads / PoCL threads): on a machine shared with other jobs
+// it varies much less than the wall-time ratio.
 //   scripts/bench-trace.sh [--level 8] [--rays 1000000] [--threads 2]
 //                          [--leaf 8] [--sweep 1,2,4,8,16] [--traversal-cost 1]
 //                          [--device SEL] [--no-device]
@@ -22,6 +25,7 @@
 #include <cstdlib>
 #include <functional>
 #include <cstring>
+#include <ctime>
 #include <map>
 #include <memory>
 #include <random>
@@ -40,6 +44,23 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 double secs(Clock::time_point a) { return std::chrono::duration<double>(Clock::now() - a).count(); }
+double cpu_secs() {
+  timespec ts;
+  clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+  return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
+// Wall-clock and process CPU seconds of one timed run; best() keeps the
+// smallest of each.
+struct Secs {
+  double wall = 1e30, cpu = 1e30;
+};
+struct Stopwatch {
+  Clock::time_point t0 = Clock::now();
+  double c0 = cpu_secs();
+  Secs read() const { return Secs{secs(t0), cpu_secs() - c0}; }
+};
+Secs best_of(Secs a, Secs b) { return Secs{std::min(a.wall, b.wall), std::min(a.cpu, b.cpu)}; }
 
 struct Mesh {
   std::vector<vec3> verts;
@@ -126,10 +147,10 @@ Rays camera_rays(int w, int h) {
   return rays;
 }
 
-// Runs fn(i) for every ray on `threads` threads; returns seconds.
-double parallel_for(size_t n, int threads, const std::function<void(size_t, size_t)>& fn) {
+// Runs fn(i) for every ray on `threads` threads.
+Secs parallel_for(size_t n, int threads, const std::function<void(size_t, size_t)>& fn) {
   std::atomic<size_t> next{0};
-  auto t0 = Clock::now();
+  Stopwatch sw;
   std::vector<std::thread> pool;
   for (int k = 0; k < threads; ++k)
     pool.emplace_back([&] {
@@ -140,7 +161,7 @@ double parallel_for(size_t n, int threads, const std::function<void(size_t, size
       }
     });
   for (auto& t : pool) t.join();
-  return secs(t0);
+  return sw.read();
 }
 
 struct Embree {
@@ -166,8 +187,8 @@ struct Embree {
     rtcReleaseScene(scene);
     rtcReleaseDevice(dev);
   }
-  // Returns seconds; fills prim for a checksum.
-  double trace(const Rays& rays, int threads, std::vector<int>& prim) const {
+  // Fills prim for a checksum.
+  Secs trace(const Rays& rays, int threads, std::vector<int>& prim) const {
     prim.assign(rays.size(), -1);
     return parallel_for(rays.size(), threads, [&](size_t b, size_t e) {
       RTCIntersectContext ctx;
@@ -186,7 +207,7 @@ struct Embree {
   }
 };
 
-double host_trace(const FlatBvh& bvh, const Rays& rays, int threads, std::vector<int>& prim) {
+Secs host_trace(const FlatBvh& bvh, const Rays& rays, int threads, std::vector<int>& prim) {
   prim.assign(rays.size(), -1);
   return parallel_for(rays.size(), threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
@@ -198,7 +219,7 @@ double host_trace(const FlatBvh& bvh, const Rays& rays, int threads, std::vector
 }
 
 struct DeviceRun {
-  double seconds = 0.0;
+  Secs seconds;
   std::vector<int> prim;
 };
 
@@ -214,12 +235,11 @@ DeviceRun device_trace(ClContext& ctx, cl::Program& prog, const FlatBvh& bvh, co
   k.setArg(0, nodes), k.setArg(1, tris), k.setArg(2, rb), k.setArg(3, n), k.setArg(4, hb);
   const cl::NDRange global((size_t)(n + 63) / 64 * 64), local(64);
   DeviceRun run;
-  run.seconds = 1e30;
   for (int r = 0; r <= reps; ++r) {
-    auto t0 = Clock::now();
+    Stopwatch sw;
     ctx.queue().enqueueNDRangeKernel(k, cl::NullRange, global, local);
     ctx.queue().finish();
-    if (r > 0) run.seconds = std::min(run.seconds, secs(t0));
+    if (r > 0) run.seconds = best_of(run.seconds, sw.read());
   }
   std::vector<Hit> hits(n);
   ctx.queue().enqueueReadBuffer(hb, CL_TRUE, 0, sizeof(Hit) * (size_t)n, hits.data());
@@ -303,8 +323,8 @@ int run(int argc, char** argv) {
                 cold.from_cache ? " (from cache?)" : "", cached.ms, cached.from_cache ? " (from cache)" : " (NOT cached)");
   }
 
-  std::printf("\n%-5s %8s %8s %6s %8s | %-10s %9s %9s %9s %7s %7s\n", "leaf", "build", "flatten", "depth", "nodes",
-              "rays", "Embree", "host", "OpenCL", "host/E", "CL/E");
+  std::printf("\n%-5s %8s %8s %6s %8s | %-10s %9s %9s %9s %7s %7s %7s\n", "leaf", "build", "flatten", "depth",
+              "nodes", "rays", "Embree", "host", "OpenCL", "host/E", "CL/E", "cpu");
   for (int lf : sweep) {
     BvhBuildOptions opt;
     opt.max_leaf_size = lf;
@@ -313,27 +333,28 @@ int run(int argc, char** argv) {
     // Embree is re-measured next to each contender, best of `reps` each, so
     // that the ratios compare runs made under the same machine load.
     std::vector<int> ph_inco, ph_cam;
-    auto best = [&](const std::function<double()>& f) {
-      double b = 1e30;
-      for (int r = 0; r < reps; ++r) b = std::min(b, f());
+    auto best = [&](const std::function<Secs()>& f) {
+      Secs b;
+      for (int r = 0; r < reps; ++r) b = best_of(b, f());
       return b;
     };
-    double te_inco = best([&] { return embree.trace(inco, threads, pe_inco); });
-    double th_inco = best([&] { return host_trace(bvh, inco, threads, ph_inco); });
-    double te_cam = best([&] { return embree.trace(cam, threads, pe_cam); });
-    double th_cam = best([&] { return host_trace(bvh, cam, threads, ph_cam); });
+    Secs te_inco = best([&] { return embree.trace(inco, threads, pe_inco); });
+    Secs th_inco = best([&] { return host_trace(bvh, inco, threads, ph_inco); });
+    Secs te_cam = best([&] { return embree.trace(cam, threads, pe_cam); });
+    Secs th_cam = best([&] { return host_trace(bvh, cam, threads, ph_cam); });
     DeviceRun d_inco, d_cam;
     if (ctx) {
       d_inco = device_trace(*ctx, prog_fast, bvh, inco, reps);
       d_cam = device_trace(*ctx, prog_fast, bvh, cam, reps);
     }
-    auto row = [&](const char* name, double te, double th, const DeviceRun& d, size_t n, bool first) {
-      double me = n / te / 1e6, mh = n / th / 1e6, md = ctx ? n / d.seconds / 1e6 : 0.0;
+    auto row = [&](const char* name, Secs te, Secs th, const DeviceRun& d, size_t n, bool first) {
+      double me = n / te.wall / 1e6, mh = n / th.wall / 1e6, md = ctx ? n / d.seconds.wall / 1e6 : 0.0;
       if (first)
         std::printf("%-5d %6.0fms %6.0fms %6d %8zu | ", lf, bvh.build_ms, bvh.flatten_ms, bvh.depth, bvh.nodes.size());
       else
         std::printf("%-5s %8s %8s %6s %8s | ", "", "", "", "", "");
-      std::printf("%-10s %7.2f M %7.2f M %7.2f M %7.2f %7.2f\n", name, me, mh, md, mh / me, ctx ? md / me : 0.0);
+      std::printf("%-10s %7.2f M %7.2f M %7.2f M %7.2f %7.2f %7.2f\n", name, me, mh, md, mh / me, ctx ? md / me : 0.0,
+                  ctx ? te.cpu / d.seconds.cpu : 0.0);
     };
     row("incoherent", te_inco, th_inco, d_inco, inco.size(), true);
     row("camera", te_cam, th_cam, d_cam, cam.size(), false);
@@ -349,13 +370,14 @@ int run(int argc, char** argv) {
     opt.traversal_cost = traversal_cost;
     FlatBvh bvh = build_bvh(pos.data(), mesh.tris.size(), opt);
     std::vector<int> pe;
-    double te = 1e30;
-    for (int r = 0; r < reps; ++r) te = std::min(te, embree.trace(inco, threads, pe));
+    Secs te;
+    for (int r = 0; r < reps; ++r) te = best_of(te, embree.trace(inco, threads, pe));
     DeviceRun d = device_trace(*ctx, prog_ieee, bvh, inco, reps);
-    std::printf("\nOpenCL without -cl-fast-relaxed-math, leaf %d, incoherent: %.2f Mrays/s (%.2f x Embree)\n",
-                sweep.back(), inco.size() / d.seconds / 1e6, te / d.seconds);
+    std::printf("\nOpenCL without -cl-fast-relaxed-math, leaf %d, incoherent: %.2f Mrays/s (%.2f x Embree, cpu %.2f)\n",
+                sweep.back(), inco.size() / d.seconds.wall / 1e6, te.wall / d.seconds.wall, te.cpu / d.seconds.cpu);
   }
-  std::printf("\nMrays/s; ratios against Embree rtcIntersect1 measured in this run (vary 15-20 %% run to run).\n");
+  std::printf("\nMrays/s; ratios against Embree rtcIntersect1 measured in this run (vary 15-20 %% run to run);\n"
+              "cpu: the same ratio of process CPU time per ray (steadier when other jobs share the machine).\n");
   return 0;
 }
 

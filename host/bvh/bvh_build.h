@@ -22,13 +22,20 @@ namespace quasar {
 
 struct BvhBuildOptions {
   // Most triangles in one leaf (1..32); the SAH decides below this bound.
-  // scripts/bench-trace.sh --sweep 1,4,8 (1.3 M triangles, 2 threads): 8 gave
+  // scripts/bench-trace.sh --sweep 1,4,8 (1.3 M triangles, 2 threads, binary BVH of
+  // the time, unit SAH costs): 8 gave
   // the best host rate (1.5x leaf 1 on incoherent rays), OpenCL equal to leaf 1
   // within noise, and a 4-5x faster build than leaf 1. With unit SAH costs
   // leaves above 4 are rare, so 4 and 8 give nearly the same tree.
   int max_leaf_size = 8;
-  // SAH costs of one node visit and one triangle test (Embree's defaults are 1, 1).
-  float traversal_cost = 1.0f;
+  // SAH costs of one node visit and one triangle test (Embree's defaults are
+  // 1, 1). A visit of a 4-wide node costs about four triangle tests: on PoCL
+  // it is mostly the cache miss on the node, while a leaf's triangles share
+  // their lines. bench-trace.sh --traversal-cost 1/2/4 (1.3 M triangles,
+  // process CPU time, loaded machine): incoherent 0.43-0.49 / 0.45-0.47 /
+  // 0.49-0.51 x Embree, camera unchanged (0.52-0.55); 3.4x fewer nodes than
+  // cost 1 and a faster build.
+  float traversal_cost = 4.0f;
   float intersection_cost = 1.0f;
   // Deepest node allowed (0..BVH_MAX_DEPTH; 0: the root alone), for kernels
   // that want a smaller stack. When Embree's SAH tree cannot meet it, a median
