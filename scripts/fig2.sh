@@ -23,9 +23,10 @@
 #   RADIUS=R     gather radius for both methods, metres (default 0.001: below
 #                the plate's 3 mm and its 1.3 mm transport mean free path, over
 #                which the radiance in the plate varies; the scene default,
-#                scene radius / 100 = 2.3 mm, left both methods ~5 % dark
+#                scene radius / 100 = 2.3 mm, left both methods ~10 % dark
 #                under the plate even with the boundary correction of
-#                kernels/shared/volume_gather.h, and ~22 % dark without it)
+#                kernels/shared/volume_gather.h, and ~45 % dark without it;
+#                at 1 mm the standard method is still ~3 % dark)
 #   QUASAR_BIN=PATH  use this binary (default build/quasar, built first)
 #   TABLE_ONLY=1 reuse the renders of an earlier run, print the table only
 set -euo pipefail

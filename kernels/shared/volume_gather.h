@@ -23,7 +23,7 @@
  * underestimates L_s, by up to half at the surface: a camera ray entering a
  * dense medium (mean free path << r) has its first vertex within a mean free
  * path of the surface, so this bias was the largest error of the photon
- * methods on the plate of figure 2 (both about 22 % dark under the plate at
+ * methods on the plate of figure 2 (both about 45 % dark under the plate at
  * the default radius). The camera path knows the plane of the last surface it
  * left inside the medium (its boundary or a wall within it); at depth h below
  * that plane only the ball's part below it can hold photons, so the estimate
