@@ -40,9 +40,10 @@ def main():
                 mask &= ch["P.G"] < float(cond[2:])
         path = f"{outdir}/mask_{name}.png"
         out = oiio.ImageOutput.create(path)
-        # (height, width, 1), contiguous: OpenImageIO 2.4's write_image
-        # scrambles a 2-D array (the masks of the first figure-1 and figure-2
-        # tables were garbage: 3x too many pixels, in stripes).
+        # (height, width, 1), contiguous: OpenImageIO 2.4's write_image reads
+        # past a 2-D array (undefined: the first figure-2 plate mask held 3x
+        # too many pixels, in stripes; the figure-1 masks came out right;
+        # a test script crashed), hence the read-back check below.
         img = np.ascontiguousarray((mask.astype(np.uint8) * 255)[:, :, None])
         out.open(path, oiio.ImageSpec(img.shape[1], img.shape[0], 1, "uint8"))
         if not out.write_image(img):
