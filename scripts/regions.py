@@ -42,8 +42,10 @@ def main():
         out = oiio.ImageOutput.create(path)
         # (height, width, 1), contiguous: OpenImageIO 2.4's write_image reads
         # past a 2-D array (undefined: the first figure-2 plate mask held 3x
-        # too many pixels, in stripes; the figure-1 masks came out right;
-        # a test script crashed), hence the read-back check below.
+        # too many pixels, in stripes; the first figure-1 tables gave every
+        # region nearly the whole image's relMSE, and were recomputed from
+        # the same renders; a test script crashed), hence the read-back
+        # check below.
         img = np.ascontiguousarray((mask.astype(np.uint8) * 255)[:, :, None])
         out.open(path, oiio.ImageSpec(img.shape[1], img.shape[0], 1, "uint8"))
         if not out.write_image(img):
