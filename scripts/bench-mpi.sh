@@ -5,6 +5,9 @@
 # PoCL's default threads (every rank uses every core) and once with one
 # thread per rank (POCL_MAX_PTHREAD_COUNT=1, the distribution alone); then the
 # reduction time per MB of accumulation buffer at three film sizes.
+# Every mpirun here has --bind-to none: Open MPI binds each rank to one core
+# by default, which confines PoCL's worker threads to that core (measured:
+# one bound rank renders at half the speed of the same process unbound).
 # usage: scripts/bench-mpi.sh [SECONDS_PER_RUN=10] [extra render flags, e.g. --device SEL]
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -28,7 +31,7 @@ for threads in default 1; do
       env_threads=()
       [ "$threads" = 1 ] && env_threads=(-x POCL_MAX_PTHREAD_COUNT=1)
       # shellcheck disable=SC2086
-      mpirun -np "$ranks" --oversubscribe "${env_threads[@]}" "$Q" render scenes/cornell_box.json --method $m \
+      mpirun -np "$ranks" --oversubscribe --bind-to none "${env_threads[@]}" "$Q" render scenes/cornell_box.json --method $m \
         --time "$T" --spp-per-pass 4 --out out/bench/mpi.exr "$@" > "$LOG" 2>&1
       read -r spp secs < <(spp_and_seconds)
       rate=$(awk -v s="$spp" -v t="$secs" 'BEGIN { printf "%.4g", s * 256 * 256 / t }')
@@ -42,7 +45,7 @@ done
 echo "== reduction to rank 0 (2 ranks, path tracer, 1 spp per pass, reduce every 0.2 s) =="
 printf "%-12s %12s %12s %14s %14s\n" film "MiB/rank" reductions "ms each" "ms per MiB"
 for size in 256 512 1024; do
-  mpirun -np 2 --oversubscribe "$Q" render scenes/cornell_box.json --width "$size" --height "$size" --time 3 \
+  mpirun -np 2 --oversubscribe --bind-to none "$Q" render scenes/cornell_box.json --width "$size" --height "$size" --time 3 \
     --checkpoint-every 0.2 --out out/bench/mpi_reduce.exr "$@" > "$LOG" 2>&1
   sed -n 's/^distributed: 2 ranks, \([0-9]*\) reductions of \([0-9.]*\) MiB per rank: \([0-9.]*\) ms each reducing (\([0-9.]*\) ms\/MiB).*/\1 \2 \3 \4/p' "$LOG" |
     while read -r n mib ms per; do printf "%-12s %12s %12s %14s %14s\n" "${size}x${size}" "$mib" "$n" "$ms" "$per"; done
