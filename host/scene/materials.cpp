@@ -78,8 +78,11 @@ vec3 parse_diffuse(const JNode& d, Material& m, Scene& scene, const SceneLimits&
   return mx;
 }
 
-Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene, const SceneLimits& limits) {
-  j.allow_keys({"diffuse", "lobe", "mirror", "dielectric", "index_matched", "two_sided", "split"});
+namespace {
+
+// A material that scatters nothing: no diffuse part, no lobe, no specular
+// part, untextured, two-sided; callers fill in what they need.
+Material blank_material() {
   Material m;
   std::memset(&m, 0, sizeof m);
   m.spec_kind = SPEC_NONE;
@@ -88,6 +91,15 @@ Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene,
   m.tex_scale = 1.0f;
   m.tex_kind = TEX_CONST;
   m.tex_index = -1;
+  m.two_sided = 1;
+  return m;
+}
+
+}  // namespace
+
+Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene, const SceneLimits& limits) {
+  j.allow_keys({"diffuse", "lobe", "mirror", "dielectric", "index_matched", "two_sided", "split"});
+  Material m = blank_material();
   m.two_sided = j.boolean_or("two_sided", true) ? 1 : 0;
 
   const bool has_d = j.has("diffuse"), has_l = j.has("lobe"), has_m = j.has("mirror");
@@ -179,15 +191,8 @@ int transparent_sensor_material(Scene& scene) {
   static const char* kName = "(transparent sensor)";
   for (size_t i = 0; i < scene.material_names.size(); ++i)
     if (scene.material_names[i] == kName && scene.materials[i].spec_kind == SPEC_NULL) return int(i);
-  Material m;
-  std::memset(&m, 0, sizeof m);
+  Material m = blank_material();
   m.spec_kind = SPEC_NULL;
-  m.phong_n = 1.0f;
-  m.ior = 1.0f;
-  m.tex_scale = 1.0f;
-  m.tex_kind = TEX_CONST;
-  m.tex_index = -1;
-  m.two_sided = 1;
   scene.materials.push_back(m);
   scene.material_names.push_back(kName);
   return int(scene.materials.size() - 1);

@@ -152,14 +152,20 @@ const PassSet& slab_reference() {
   return ref;
 }
 
-void expect_slab_matches(const PassSet& got, const char* what) {
+// `got` against the path-traced `ref` in 4 x 4 blocks: z-test, relMSE within
+// its noise expectation, and the mean within `mean_tol`.
+void expect_matches_reference(const PassSet& got, const PassSet& ref, double mean_tol, const char* what) {
   expect_finite(got);
-  BlockComparison c = compare_blocks(got, slab_reference(), 4);
+  BlockComparison c = compare_blocks(got, ref, 4);
   std::printf("%-30s relMSE %.2e (noise %.2e)  max|z| %.2f over %d blocks  mean ratio %.4f\n  largest:%s\n", what,
               c.rel_mse, c.noise_rel_mse, c.max_abs_z, c.blocks, c.mean_ratio, c.worst.c_str());
   EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what;
   EXPECT_LT(c.rel_mse, 1.5 * c.noise_rel_mse + 3e-4) << what;
-  EXPECT_NEAR(c.mean_ratio, 1.0, 0.02) << what;
+  EXPECT_NEAR(c.mean_ratio, 1.0, mean_tol) << what;
+}
+
+void expect_slab_matches(const PassSet& got, const char* what) {
+  expect_matches_reference(got, slab_reference(), 0.02, what);
 }
 
 RenderOptions slab_photon_options(Method m, int bdd) {
@@ -265,13 +271,7 @@ RenderOptions plate_photon_options(Method m) {
 }
 
 void expect_plate_matches(const PassSet& got, const char* what) {
-  expect_finite(got);
-  BlockComparison c = compare_blocks(got, plate_reference(), 4);
-  std::printf("%-30s relMSE %.2e (noise %.2e)  max|z| %.2f over %d blocks  mean ratio %.4f\n  largest:%s\n", what,
-              c.rel_mse, c.noise_rel_mse, c.max_abs_z, c.blocks, c.mean_ratio, c.worst.c_str());
-  EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what;
-  EXPECT_LT(c.rel_mse, 1.5 * c.noise_rel_mse + 3e-4) << what;
-  EXPECT_NEAR(c.mean_ratio, 1.0, 0.03) << what;
+  expect_matches_reference(got, plate_reference(), 0.03, what);
 }
 
 }  // namespace
