@@ -6,7 +6,8 @@
 // is shown to catch a 10 % error); the same seed and rank count give the same
 // image twice; a checkpoint resumes across rank counts; `--time` is one
 // budget for the job; a rank that cannot open its device stops the run with
-// a message naming it. Built only with -DQUASAR_MPI=ON (scripts/test.sh).
+// a message naming it; an interrupt keeps the image and checkpoint of every
+// rank. Built only with -DQUASAR_MPI=ON (scripts/test.sh).
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -243,4 +244,32 @@ TEST(Mpi, ARankThatCannotOpenItsDeviceStopsTheRun) {
   EXPECT_NE(p.err.find("rank 1 of 2"), std::string::npos) << p.err;
   EXPECT_NE(p.err.find("no-such-device-xyz"), std::string::npos) << p.err;
   EXPECT_FALSE(fs::exists(w / "x.exr")) << "no image may be written when a rank fails before its first pass";
+}
+
+TEST(Mpi, AnInterruptKeepsTheImageAndTheCheckpointOfEveryRank) {
+  Workdir w("quasar_mpi_");
+  std::vector<std::string> args = {QUASAR_MPIEXEC, "-np", "2", "--oversubscribe", kQuasar};
+  for (auto& a : render_args(w, w / "int.exr", {"--time", "60", "--checkpoint", w / "int.ckpt"})) args.push_back(a);
+  for (auto& x : device_args()) args.push_back(x);
+  Child c = spawn(args, w / "out.txt", w / "err.txt", kMpiEnv);
+  auto t0 = std::chrono::steady_clock::now();
+  while (read_text(c.err_path).find("pass 1 ") == std::string::npos) {
+    ASSERT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 60.0)
+        << "no pass within 60 s: " << read_text(c.err_path);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(1));
+  ASSERT_EQ(::kill(c.pid, SIGINT), 0);  // to mpirun, which passes it on to the ranks
+  const int rc = wait_for(c, 30);
+  const std::string err = read_text(c.err_path);
+  EXPECT_NE(rc, 0) << err;
+  EXPECT_NE(err.find("interrupted by signal"), std::string::npos) << err;
+  expect_finite_nonzero(w / "int.exr");
+  Checkpoint ck = read_checkpoint(w / "int.ckpt");
+  EXPECT_GE(ck.film.passes, 2) << "both ranks' passes belong in the checkpoint";
+  EXPECT_EQ(ck.film.samples, ck.film.passes);
+  // One process resumes what the two ranks left.
+  Proc res = single(w, render_args(w, w / "res.exr", {"--spp", std::to_string(ck.film.samples + 2), "--resume",
+                                                       w / "int.ckpt", "--quiet"}));
+  EXPECT_EQ(res.rc, 0) << res.err;
 }
