@@ -106,6 +106,19 @@ inline int wait_for(Child& c, double timeout_s = 120) {
   return WIFSIGNALED(status) ? 128 + WTERMSIG(status) : -1;
 }
 
+// Waits until the child's stderr holds `needle` (a progress line, say);
+// a test failure (returned as false) after `timeout_s`.
+inline ::testing::AssertionResult wait_for_stderr(const Child& c, const std::string& needle, double timeout_s = 60) {
+  auto t0 = std::chrono::steady_clock::now();
+  while (read_text(c.err_path).find(needle) == std::string::npos) {
+    if (std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() > timeout_s)
+      return ::testing::AssertionFailure() << "no \"" << needle << "\" within " << timeout_s
+                                           << " s: " << read_text(c.err_path);
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+  return ::testing::AssertionSuccess();
+}
+
 struct Proc {
   int rc = -1;
   std::string out, err;

@@ -252,12 +252,7 @@ TEST(Mpi, AnInterruptKeepsTheImageAndTheCheckpointOfEveryRank) {
   for (auto& a : render_args(w, w / "int.exr", {"--time", "60", "--checkpoint", w / "int.ckpt"})) args.push_back(a);
   for (auto& x : device_args()) args.push_back(x);
   Child c = spawn(args, w / "out.txt", w / "err.txt", kMpiEnv);
-  auto t0 = std::chrono::steady_clock::now();
-  while (read_text(c.err_path).find("pass 1 ") == std::string::npos) {
-    ASSERT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 60.0)
-        << "no pass within 60 s: " << read_text(c.err_path);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  ASSERT_TRUE(wait_for_stderr(c, "pass 1 "));
   std::this_thread::sleep_for(std::chrono::seconds(1));
   ASSERT_EQ(::kill(c.pid, SIGINT), 0);  // to mpirun, which passes it on to the ranks
   const int rc = wait_for(c, 30);

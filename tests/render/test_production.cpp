@@ -41,12 +41,7 @@ TEST(Production, SigintWritesTheImageSoFarAndExits130) {
   if (std::getenv("QUASAR_TEST_DEVICE")) args.insert(args.end(), {"--device", std::getenv("QUASAR_TEST_DEVICE")});
   Child c = spawn(args, w / "out.txt", w / "err.txt");
   // Wait for the first progress line (the first pass is done), then ~2 s more.
-  auto t0 = std::chrono::steady_clock::now();
-  while (read_text(c.err_path).find("pass 1 ") == std::string::npos) {
-    ASSERT_LT(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(), 60.0)
-        << "no pass within 60 s: " << read_text(c.err_path);
-    std::this_thread::sleep_for(std::chrono::milliseconds(50));
-  }
+  ASSERT_TRUE(wait_for_stderr(c, "pass 1 "));
   std::this_thread::sleep_for(std::chrono::seconds(2));
   ASSERT_EQ(::kill(c.pid, SIGINT), 0);
   int rc = wait_for(c, 30);
