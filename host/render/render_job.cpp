@@ -182,7 +182,7 @@ JobResult run_render_job(const RenderOptions& opt) {
   if (!opt.resume.empty() && !o.quiet)
     std::fprintf(stderr, "resuming %s at pass %lld (%lld spp)\n", opt.resume.c_str(), (long long)base_pass,
                  (long long)start_samples);
-  if (o.stats) {
+  if (o.stats && root) {  // rank 0 alone reports (docs/distributed.md)
     std::fprintf(stderr, "stats: features 0x%x (%s)\n", r.device_scene().features,
                  feature_names(r.device_scene().features).c_str());
     for (auto& b : r.builds())
