@@ -2,7 +2,9 @@
 /* camera_trace.cl: camera paths of the standard and quasi-specular photon
  * methods (shared/photon_integrator.h), one work-item per pixel of the tile.
  * Writes per pixel the mean of this launch for every layer; the beauty layer
- * is the sum of the others. Non-finite samples are dropped and counted. */
+ * is the sum of layers 1 .. LAYER_SUMMED - 1. Non-finite samples are dropped
+ * and counted in bad[2 i], paths that reached the safety bound of
+ * shared/path_depth.h in bad[2 i + 1]. */
 #include "shared/photon_integrator.h"
 #include "shared/camera.h"
 
@@ -15,12 +17,12 @@ __kernel void camera_trace(SCENE_VIEW_ARGS, __global float* out, __global int* b
   Rng rng = rng_make((uint)params->seed, (uint)params->pass, (uint)pix, RNG_DOMAIN_CAMERA);
   Layers sum;
   for (int l = 0; l < LAYER_COUNT; ++l) sum.v[l] = v3s(0.0f);
-  int nbad = 0;
+  int nbad = 0, nsafety = 0;
   for (int k = 0; k < params->spp; ++k) {
     Layers one;
     for (int l = 0; l < LAYER_COUNT; ++l) one.v[l] = v3s(0.0f);
     vec3 d = camera_ray_dir(params, px, py, rng_u01(&rng), rng_u01(&rng));
-    photon_camera_sample(&s, photons, V3(params->cam_pos), d, &rng, &one);
+    nsafety += photon_camera_sample(&s, photons, V3(params->cam_pos), d, &rng, &one);
     int ok = 1;
     for (int l = 1; l < LAYER_COUNT; ++l) ok = ok && visfinite(one.v[l]);
     if (!ok) {
@@ -34,8 +36,9 @@ __kernel void camera_trace(SCENE_VIEW_ARGS, __global float* out, __global int* b
   vec3 beauty = v3s(0.0f);
   for (int l = 1; l < LAYER_COUNT; ++l) {
     vstore3(o + 3 * l, vscale(sum.v[l], inv));
-    beauty = vadd(beauty, sum.v[l]);
+    if (l < LAYER_SUMMED) beauty = vadd(beauty, sum.v[l]);
   }
   vstore3(o + 3 * LAYER_BEAUTY, vscale(beauty, inv));
-  bad[i] = nbad;
+  bad[2 * i] = nbad;
+  bad[2 * i + 1] = nsafety;
 }

@@ -2,7 +2,8 @@
 /* path_trace.cl: the reference path tracer (shared/path_integrator.h), one
  * work-item per pixel of the tile, params->spp samples each. Writes the mean
  * of this launch per pixel and layer; samples that are not finite are dropped
- * and counted in bad[]. */
+ * and counted in bad[2 i], paths that reached the safety bound of
+ * shared/path_depth.h in bad[2 i + 1]. */
 #include "shared/path_integrator.h"
 #include "shared/camera.h"
 
@@ -13,16 +14,17 @@ __kernel void path_trace(SCENE_VIEW_ARGS, __global float* out, __global int* bad
   int pix = params->tile_offset + i;
   int px = pix % params->width, py = pix / params->width;
   Rng rng = rng_make((uint)params->seed, (uint)params->pass, (uint)pix, RNG_DOMAIN_CAMERA);
-  vec3 sum = v3s(0.0f), sum_e = v3s(0.0f);
-  int nbad = 0;
+  vec3 sum = v3s(0.0f), sum_e = v3s(0.0f), sum_cut = v3s(0.0f);
+  int nbad = 0, nsafety = 0;
   int rays = 0; /* closest-hit and shadow rays traced by this work-item */
   for (int k = 0; k < params->spp; ++k) {
     vec3 d = camera_ray_dir(params, px, py, rng_u01(&rng), rng_u01(&rng));
-    vec3 beauty, emitted;
-    path_trace_sample(&s, V3(params->cam_pos), d, &rng, &beauty, &emitted, &rays);
-    if (visfinite(beauty) && visfinite(emitted)) {
+    vec3 beauty, emitted, cut;
+    nsafety += path_trace_sample(&s, V3(params->cam_pos), d, &rng, &beauty, &emitted, &cut, &rays);
+    if (visfinite(beauty) && visfinite(emitted) && visfinite(cut)) {
       sum = vadd(sum, beauty);
       sum_e = vadd(sum_e, emitted);
+      sum_cut = vadd(sum_cut, cut);
     } else {
       nbad += 1;
     }
@@ -33,6 +35,8 @@ __kernel void path_trace(SCENE_VIEW_ARGS, __global float* out, __global int* bad
   vstore3(o + 3 * LAYER_BEAUTY, vscale(sum, inv));
   vstore3(o + 3 * LAYER_EMIT, vscale(sum_e, inv));
   vstore3(o + 3 * LAYER_DIRECT, vscale(vsub(sum, sum_e), inv));
-  bad[i] = nbad;
+  vstore3(o + 3 * LAYER_CUT, vscale(sum_cut, inv));
+  bad[2 * i] = nbad;
+  bad[2 * i + 1] = nsafety;
   rays_out[i] = rays;
 }

@@ -25,7 +25,7 @@ PassSet render_pass_set(Scene scene, ClContext& cl, const RenderOptions& opt, in
   out.h = h;
   if (all_layers) all_layers->assign(LAYER_COUNT, out);
   std::vector<double> prev = r.film().sum;
-  const int stride = LAYER_COUNT * 3;
+  const int stride = FILM_LAYERS * 3;
   for (int k = 0; k < passes; ++k) {
     PassStats st = r.run_pass();
     out.seconds += st.seconds;

@@ -7,6 +7,7 @@
 
 #include "cli/cli_common.h"
 #include "dist/comm.h"
+#include "kernels/shared/path_depth.h"
 #include "render/render_job.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -44,7 +45,17 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
       ->check(CLI::Range(0, 2));
   sub->add_option("--alpha", o.alpha, "radius shrinking per pass (progressive photon mapping); 1 = off")
       ->check(CLI::Range(0.01, 1.0));
-  sub->add_option("--max-depth", o.max_depth, "maximum path vertices")->check(CLI::Range(1, 100000));
+  sub->add_option("--max-depth", o.max_depth,
+                  "cap on scattering events per path (default: the scene's render.max_depth, else none: paths "
+                  "end by Russian roulette); 0 = none")
+      ->check(CLI::Range(0, PATH_SAFETY_EVENTS));
+  sub->add_option("--cut-probe", o.cut_probe,
+                  "with --max-depth: share of the cut camera paths that go on to measure what the cap cuts")
+      ->check(CLI::Range(0.01, 1.0));
+  sub->add_option("--target-error", o.target_error,
+                  "stop once the estimated relMSE (noise) of the image is at most this (with --spp/--time: "
+                  "whichever comes first)")
+      ->check(CLI::Range(1e-12, 1e6));
   sub->add_option("--width", o.width, "image width (default: the scene's)")->check(CLI::Range(1, 16384));
   sub->add_option("--height", o.height, "image height (default: the scene's)")->check(CLI::Range(1, 16384));
   sub->add_flag("--photon-direct", o.photon_direct, "direct light from photons instead of next-event estimation");

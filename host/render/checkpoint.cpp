@@ -91,7 +91,7 @@ nlohmann::json checkpoint_header(const RenderOptions& opt, int width, int height
   h["seed"] = opt.seed;
   h["width"] = width;
   h["height"] = height;
-  h["layers"] = LAYER_COUNT;
+  h["layers"] = FILM_LAYERS;
   h["spp_per_pass"] = opt.spp_per_pass;
   h["photons"] = opt.photons;
   h["knn"] = opt.knn;
@@ -99,6 +99,7 @@ nlohmann::json checkpoint_header(const RenderOptions& opt, int width, int height
   h["alpha"] = opt.alpha;
   h["gather_kernel"] = opt.gather_kernel;
   h["max_depth"] = opt.max_depth;
+  h["cut_probe"] = opt.cut_probe;
   h["photon_direct"] = opt.photon_direct;
   h["fast_math"] = opt.fast_math;
   return h;
@@ -182,7 +183,7 @@ Checkpoint read_checkpoint(const std::string& path) {
   film.next_pass = version >= 2 ? r.get<int64_t>("next pass index") : film.passes;
   const uint64_t n = r.get<uint64_t>("sum count");
   if (film.width <= 0 || film.height <= 0 || film.width > kMaxSide || film.height > kMaxSide ||
-      n != (uint64_t)film.width * film.height * LAYER_COUNT * 3 || film.samples < 0 || film.passes < 0 ||
+      n != (uint64_t)film.width * film.height * FILM_LAYERS * 3 || film.samples < 0 || film.passes < 0 ||
       film.bad_samples < 0 || film.next_pass < film.passes)
     throw CheckpointError(path + ": corrupt checkpoint (film " + std::to_string(film.width) + " x " +
                           std::to_string(film.height) + ", " + std::to_string(n) + " sums, " +

@@ -12,7 +12,7 @@
 //   i32 x2    width, height
 //   i64 x3    samples, passes, bad_samples
 //   i64       next_pass (format 2 on; a format-1 file's is its pass count)
-//   u64       N = width * height * LAYER_COUNT * 3, then N doubles: Film::sum
+//   u64       N = width * height * FILM_LAYERS * 3, then N doubles: Film::sum
 //   32 bytes  SHA-256 of every byte before it
 // It is written to PATH.tmp, fsync'ed, renamed over PATH and the folder
 // fsync'ed: a crash mid-write leaves the previous checkpoint intact.

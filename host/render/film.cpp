@@ -5,13 +5,15 @@
 namespace quasar {
 
 void Film::add(const float* mean, int first, int count, int spp, const int* bad) {
-  const int stride = LAYER_COUNT * 3;
+  const int in_stride = LAYER_COUNT * 3, stride = FILM_LAYERS * 3;
   for (int i = 0; i < count; ++i) {
-    const float* m = mean + (size_t)i * stride;
+    const float* m = mean + (size_t)i * in_stride;
     double* s = sum.data() + (size_t)(first + i) * stride;
-    int b = bad ? bad[i] : 0;
-    bad_samples += b;
-    for (int c = 0; c < stride; ++c) {
+    if (bad) {
+      bad_samples += bad[2 * i];
+      safety_paths += bad[2 * i + 1];
+    }
+    for (int c = 0; c < in_stride; ++c) {
       // The kernel already dropped non-finite samples; a non-finite mean here
       // would be a kernel bug: count it and keep it out of the image.
       if (!std::isfinite(m[c])) {
@@ -26,6 +28,19 @@ void Film::add(const float* mean, int first, int count, int spp, const int* bad)
 void Film::add_film(const Film& other) {
   for (size_t i = 0; i < sum.size(); ++i) sum[i] += other.sum[i];
   bad_samples += other.bad_samples;
+  safety_paths += other.safety_paths;
+}
+
+void Film::set_pass_moments(int spp) {
+  const int stride = FILM_LAYERS * 3;
+  for (size_t p = 0; p < (size_t)width * height; ++p) {
+    double* s = sum.data() + p * stride;
+    for (int c = 0; c < 3; ++c) {
+      double b = s[LAYER_BEAUTY * 3 + c] / spp, d = s[LAYER_BIAS * 3 + c] / spp;
+      s[FILM_BEAUTY_M2 * 3 + c] = b * b * spp;
+      s[FILM_BIAS_M2 * 3 + c] = d * d * spp;
+    }
+  }
 }
 
 std::vector<float> Film::layer(int layer) const {
@@ -33,7 +48,7 @@ std::vector<float> Film::layer(int layer) const {
   if (samples <= 0) return out;
   const double inv = 1.0 / (double)samples;
   for (size_t p = 0; p < (size_t)width * height; ++p)
-    for (int c = 0; c < 3; ++c) out[p * 3 + c] = (float)(sum[p * LAYER_COUNT * 3 + layer * 3 + c] * inv);
+    for (int c = 0; c < 3; ++c) out[p * 3 + c] = (float)(sum[p * FILM_LAYERS * 3 + layer * 3 + c] * inv);
   return out;
 }
 

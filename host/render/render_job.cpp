@@ -13,7 +13,9 @@
 #include "dist/comm.h"
 #include "dist/film_reduce.h"
 #include "image/image_io.h"
+#include "kernels/shared/path_depth.h"
 #include "render/checkpoint.h"
+#include "render/error_budget.h"
 #include "render/render_log.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -32,20 +34,88 @@ std::string layers_path_for(const std::string& exr) {
   return png.substr(0, png.size() - 4) + ".layers.exr";
 }
 
+static bool uses_photon_maps(Method m) { return m == Method::Standard || m == Method::QuasiSpecular; }
+
+// The image, its PNG, and the layers file: for the photon methods the
+// components (emit, direct, E0, Eqc, Ed: they sum to the image) and the
+// bias indicator (render/error_budget.h); for every method the variance of
+// the image's mean, and with a user max_depth the light it cut.
 static void write_outputs(const RenderOptions& opt, const Film& film) {
-  static const char* names[LAYER_COUNT] = {"", "emit", "direct", "E0", "Eqc", "Ed"};
+  static const char* names[LAYER_SUMMED] = {"", "emit", "direct", "E0", "Eqc", "Ed"};
   std::vector<float> beauty = film.layer(LAYER_BEAUTY);
   write_exr(opt.out, film.width, film.height, {{"", &beauty}});
   if (opt.png) write_png(png_path_for(opt.out), film.width, film.height, beauty);
-  if (opt.method == Method::Standard || opt.method == Method::QuasiSpecular) {
-    std::vector<std::vector<float>> ls(LAYER_COUNT);
-    std::vector<ImageLayer> layers;
-    for (int l = 0; l < LAYER_COUNT; ++l) {
-      ls[l] = film.layer(l);
-      layers.push_back({names[l], &ls[l]});
-    }
-    write_exr(opt.layers.empty() ? layers_path_for(opt.out) : opt.layers, film.width, film.height, layers);
+  const bool photons = uses_photon_maps(opt.method);
+  std::vector<std::vector<float>> ls(LAYER_COUNT);
+  std::vector<ImageLayer> layers;
+  for (int l = 0; l < LAYER_SUMMED && photons; ++l) {
+    ls[l] = film.layer(l);
+    layers.push_back({names[l], &ls[l]});
   }
+  std::vector<float> var = variance_layer(film);
+  layers.push_back({"variance", &var});
+  if (photons && opt.knn == 0) {
+    ls[LAYER_BIAS] = film.layer(LAYER_BIAS);
+    layers.push_back({"bias_half_radius", &ls[LAYER_BIAS]});
+  }
+  if (opt.max_depth > 0) {
+    ls[LAYER_CUT] = film.layer(LAYER_CUT);
+    layers.push_back({"cut", &ls[LAYER_CUT]});
+  }
+  write_exr(opt.layers.empty() ? layers_path_for(opt.out) : opt.layers, film.width, film.height, layers);
+}
+
+// The options with the scene's "render" block applied where the command
+// line left a value unset (the loader refuses unknown keys).
+static RenderOptions resolve_options(const RenderOptions& opt, const Scene& scene) {
+  RenderOptions o = opt;
+  if (o.max_depth < 0) o.max_depth = scene.render_defaults.value("max_depth", 0);
+  if (o.spp <= 0 && o.time_s <= 0 && o.target_error <= 0) o.spp = scene.render_defaults.value("spp", 16);
+  return o;
+}
+
+// Photon paths over the whole render (Renderer's PassStats, summed).
+struct PhotonCutTotals {
+  double emitted = 0, cut = 0, cut_power = 0;
+  long long safety = 0;
+  void add(const PassStats& st) {
+    emitted += (double)st.photons_emitted;
+    cut += (double)st.photons_cut;
+    cut_power += st.photon_cut_power;
+    safety += st.photons_safety;
+  }
+};
+
+// Passes before --target-error trusts the noise estimate (a variance from
+// fewer passes is itself too noisy to stop on).
+constexpr long long kTargetErrorMinPasses = 8;
+
+// The summary of what the render can say about its own error
+// (render/error_budget.h): noise, photon bias, and what a user max_depth cut.
+static void print_error_budget(const RenderOptions& o, const Film& film, const PhotonCutTotals& pc) {
+  const bool photons = uses_photon_maps(o.method);
+  ErrorBudget b = error_budget(film, photons && o.knn == 0);
+  std::fprintf(stderr, "error budget: %s", noise_text(b).c_str());
+  if (b.noise_known) std::fprintf(stderr, " (rms relative error %.2g %%)", 100.0 * std::sqrt(b.noise_rel_mse));
+  std::fprintf(stderr, " over %lld passes\n", b.passes);
+  if (b.bias_known)
+    std::fprintf(stderr, "error budget: photon gather bias ~ %+.2g %% of the image mean, bias relMSE ~ %.2e "
+                 "(from gathers at r and r/2, noise subtracted; below 0: not measurable)\n",
+                 100.0 * b.bias_relative, b.bias_rel_mse);
+  else if (photons && o.knn > 0)
+    std::fprintf(stderr, "error budget: no photon bias indicator with --knn (fixed radius only)\n");
+  if (o.max_depth > 0) {
+    std::fprintf(stderr, "error budget: max_depth %d cut an estimated %.3g %% of the light in %.3g %% of the pixels "
+                 "(meter: %.0f %% of the cut camera paths continued; layer \"cut\")\n",
+                 o.max_depth, 100.0 * b.cut_share, 100.0 * b.cut_pixel_share, 100.0 * o.cut_probe);
+    if (photons && pc.emitted > 0)
+      std::fprintf(stderr, "error budget: max_depth %d ended %.3g %% of the photon paths, carrying %.3g %% of the "
+                   "emitted power\n", o.max_depth, 100.0 * pc.cut / pc.emitted, 100.0 * pc.cut_power / pc.emitted);
+  }
+  if (film.safety_paths > 0 || pc.safety > 0)
+    std::fprintf(stderr, "warning: %lld camera paths and %lld photon paths reached the safety bound of %d scattering "
+                 "events (a scene that never absorbs?); the light beyond it is missing\n",
+                 film.safety_paths, pc.safety, PATH_SAFETY_EVENTS);
 }
 
 namespace {
@@ -72,6 +142,7 @@ namespace {
 // renderer that refers to it.
 struct Setup {
   std::unique_ptr<Scene> scene;
+  RenderOptions opt;  // with the scene's "render" block applied (resolve_options)
   int width = 0, height = 0;
   nlohmann::json header;  // checkpoint header (rank 0, with --checkpoint or --resume)
   Checkpoint resumed;     // rank 0, with --resume
@@ -80,8 +151,10 @@ struct Setup {
   std::unique_ptr<Renderer> r;
 };
 
-void set_up(const RenderOptions& opt, Setup& s) {
-  s.scene = std::make_unique<Scene>(load_scene(opt.scene));
+void set_up(const RenderOptions& opt_in, Setup& s) {
+  s.scene = std::make_unique<Scene>(load_scene(opt_in.scene));
+  s.opt = resolve_options(opt_in, *s.scene);
+  const RenderOptions& opt = s.opt;
   // The film's resolution: the scene camera's unless --width/--height override it (as in Renderer).
   s.width = opt.width > 0 ? opt.width : s.scene->camera.width;
   s.height = opt.height > 0 ? opt.height : s.scene->camera.height;
@@ -142,6 +215,9 @@ JobResult run_render_job(const RenderOptions& opt) {
   auto t0 = std::chrono::steady_clock::now();
   auto elapsed = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count(); };
   const bool dist = Comm::distributed(), root = Comm::root();
+  if (dist && opt.target_error > 0)
+    throw std::runtime_error("--target-error is not supported under mpirun yet (each rank sees only its own passes "
+                             "between reductions); give --time or --spp");
   const int ranks = Comm::size(), rank = Comm::rank();
   Setup setup;
   set_up_everywhere(opt, setup);
@@ -153,10 +229,9 @@ JobResult run_render_job(const RenderOptions& opt) {
   install_interrupt_handlers();
   if (root && !opt.resume.empty()) r.film() = std::move(setup.resumed.film);
 
-  RenderOptions o = opt;
+  RenderOptions o = setup.opt;
   o.quiet = opt.quiet || !root;  // rank 0 alone reports
-  long long target_spp = o.spp;
-  if (target_spp <= 0 && o.time_s <= 0) target_spp = scene.render_defaults.value("spp", 16);
+  const long long target_spp = o.spp;  // 0: until the time budget or --target-error
   const bool tty = isatty(2) && !o.quiet;
   const bool json_log = o.log == "json" && root;
   const bool photons = o.method == Method::Standard || o.method == Method::QuasiSpecular;
@@ -175,6 +250,7 @@ JobResult run_render_job(const RenderOptions& opt) {
     std::fprintf(stderr, "quasar: %s, %d x %d, %zu triangles, method %s", opt.scene.c_str(), width, height,
                  scene.triangle_count(), method_name(o.method));
     if (o.method != Method::PathTrace) std::fprintf(stderr, " bdd %d", o.bdd);
+    if (o.max_depth > 0) std::fprintf(stderr, ", max_depth %d (a cap: the meter reports what it cuts)", o.max_depth);
     std::fprintf(stderr, ", device %s", dev.name.c_str());
     if (dist) std::fprintf(stderr, " (rank 0 of %d)", ranks);
     std::fprintf(stderr, "\n");
@@ -213,6 +289,8 @@ JobResult run_render_job(const RenderOptions& opt) {
   double last_print = -1.0, last_pass = 0.0, last_checkpoint = 0.0, last_reduce = 0.0;
   long long global_spp = start_samples;  // at the last reduction
   bool finish = false;                   // rank 0 said so (ranks other than 0)
+  bool reached_target = false;           // --target-error met (rank 0)
+  PhotonCutTotals photon_cuts;
   std::exception_ptr failure;
   auto save_checkpoint = [&](const Film& f) {
     // A checkpoint that cannot be written (disk full) does not stop the
@@ -235,7 +313,9 @@ JobResult run_render_job(const RenderOptions& opt) {
         }
       }
       if (my_passes >= 0 && k >= my_passes) break;
-      if (my_passes < 0 && root && (t >= o.time_s || (last_pass > 0 && t + 0.5 * last_pass >= o.time_s))) break;
+      if (my_passes < 0 && root && o.time_s > 0 && (t >= o.time_s || (last_pass > 0 && t + 0.5 * last_pass >= o.time_s)))
+        break;
+      if (o.target_error > 0 && reached_target) break;
       if (my_passes < 0 && finish) break;
       if (g_interrupt_signal.load()) break;
       if (dist && root && t - last_reduce >= o.checkpoint_every) {
@@ -248,6 +328,7 @@ JobResult run_render_job(const RenderOptions& opt) {
       if (r.film().passes == fail_pass)
         throw ClError("pass " + std::to_string(fail_pass) + ": simulated device failure (QUASAR_TEST_FAIL_PASS)");
       PassStats st = r.run_pass(base_pass + rank + k * ranks);
+      photon_cuts.add(st);
       last_pass = st.seconds;
       t = elapsed() - render_t0;
       const Film& f = r.film();
@@ -262,11 +343,17 @@ JobResult run_render_job(const RenderOptions& opt) {
       rec.eta_s = my_passes >= 0 ? t / (double)(k + 1) * (double)(my_passes - k - 1) : std::max(0.0, o.time_s - t);
       rec.radius = photons ? st.radius : 0.0;
       rec.photons_stored = st.photons_stored;
+      const bool print_now = !o.quiet && (tty || t - last_print >= 2.0 || last_print < 0);
+      if (print_now || json_log || o.target_error > 0) {
+        ErrorBudget eb = error_budget(f, false);
+        rec.noise_rel_mse = eb.noise_known ? eb.noise_rel_mse : -1.0;
+        reached_target = eb.noise_known && f.passes >= kTargetErrorMinPasses && eb.noise_rel_mse <= o.target_error;
+      }
       if (json_log) {
         std::printf("%s\n", pass_record_json(rec).c_str());
         std::fflush(stdout);
       }
-      if (!o.quiet && (tty || t - last_print >= 2.0 || last_print < 0)) {
+      if (print_now) {
         std::string line = progress_line(rec);
         if (dist) {
           line += " | rank 0 of " + std::to_string(ranks);
@@ -335,6 +422,10 @@ JobResult run_render_job(const RenderOptions& opt) {
     } else if (failure || res.interrupted) {
       std::fprintf(stderr, "no pass completed: no image written\n");
     }
+    if (res.film.samples > 0 && (!o.quiet || o.stats)) print_error_budget(o, res.film, photon_cuts);
+    if (o.target_error > 0 && !o.quiet)
+      std::fprintf(stderr, "target error %.3g %s\n", o.target_error,
+                   reached_target ? "reached" : "not reached within the budget");
     if (!o.checkpoint.empty() && res.film.passes > 0) {
       write_checkpoint(o.checkpoint, setup.header, res.film);
       if (!o.quiet || failure)

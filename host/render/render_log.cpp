@@ -20,6 +20,7 @@ std::string pass_record_json(const PassRecord& r) {
   j["eta_s"] = num(r.eta_s);
   j["radius"] = num(r.radius);
   j["photons_stored"] = r.photons_stored;
+  j["noise_rel_mse"] = r.noise_rel_mse >= 0 ? num(r.noise_rel_mse) : nlohmann::json(nullptr);
   return j.dump();
 }
 
@@ -28,6 +29,8 @@ std::string progress_line(const PassRecord& r) {
   int n = std::snprintf(s, sizeof s, "pass %lld  %lld spp  %.3g samples/s", r.pass, r.spp, r.samples_per_s);
   if (r.photons_per_s > 0 && n > 0 && n < (int)sizeof s)
     n += std::snprintf(s + n, sizeof s - n, "  %.3g photons/s  %lld stored", r.photons_per_s, r.photons_stored);
+  if (r.noise_rel_mse >= 0 && n > 0 && n < (int)sizeof s)
+    n += std::snprintf(s + n, sizeof s - n, "  noise relMSE %.2e", r.noise_rel_mse);
   if (n > 0 && n < (int)sizeof s) std::snprintf(s + n, sizeof s - n, "  elapsed %.1f s  ETA %.1f s", r.elapsed_s, r.eta_s);
   return s;
 }

@@ -17,11 +17,12 @@ struct PassRecord {
   double eta_s = 0.0;            // seconds to the spp or time budget
   double radius = 0.0;           // gather radius of this pass (0 for path tracing)
   long long photons_stored = 0;  // photons in this pass's map
+  double noise_rel_mse = -1.0;   // estimated relMSE of the image so far (render/error_budget.h); -1 unknown
 };
 
 // One line of JSON, no newline:
 // {"type":"pass","pass":..,"spp":..,"samples_per_s":..,"photons_per_s":..,
-//  "elapsed_s":..,"eta_s":..,"radius":..,"photons_stored":..}
+//  "elapsed_s":..,"eta_s":..,"radius":..,"photons_stored":..,"noise_rel_mse":.. (null: unknown)}
 std::string pass_record_json(const PassRecord& r);
 
 // The progress line, without the leading "\r" or trailing newline.

@@ -27,7 +27,11 @@ struct RenderOptions {
   double radius = 0.0;          // gather radius in scene units (0 = 1/200 of the scene size)
   int gather_kernel = 0;        // KD_KERNEL_* of kernels/shared/kdtree.h
   double alpha = 1.0;           // progressive radius shrinking (Knaus-Zwicker); 1 = off
-  int max_depth = 64;
+  // User cap on scattering events per path (kernels/shared/path_depth.h):
+  // -1 = unset (the scene's "render" block, else none), 0 = none, N = cap.
+  int max_depth = -1;
+  double cut_probe = 0.25;      // share of capped camera paths continued for the truncation meter
+  double target_error = 0.0;    // stop once the estimated relMSE (noise) is at most this (0 = off)
   int width = 0, height = 0;    // override the scene camera's resolution (0 = keep)
   bool photon_direct = false;   // direct light from photons instead of next-event estimation
   bool fast_math = false;       // -cl-fast-relaxed-math

@@ -64,7 +64,7 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
     char what[96];
     std::snprintf(what, sizeof what, "photon buffer (%lld photons of %zu bytes)", cap, sizeof(Photon));
     photon_buf_ = cl_.buffer(what, (size_t)cap * sizeof(Photon));
-    photon_count_buf_ = cl_.buffer("photon counter", sizeof(cl_uint));
+    photon_count_buf_ = cl_.buffer("photon counters", PHOTON_STAT_COUNT * sizeof(cl_uint));
     if (!scene.sensors.empty()) illum_ = std::make_unique<IlluminanceMaps>(scene, *dev_);
   } else {
     camera_prog_ = cl_.build("path_trace.cl", options, &rep);
@@ -81,7 +81,7 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
   tile_pixels_ = std::min(pixels, 1 << 18);
   params_buf_ = cl_.buffer("render parameters", sizeof(RenderParams), nullptr, CL_MEM_READ_ONLY);
   out_buf_ = cl_.buffer("camera output tile", (size_t)tile_pixels_ * LAYER_COUNT * 3 * sizeof(float));
-  bad_buf_ = cl_.buffer("bad-sample counts", (size_t)tile_pixels_ * sizeof(cl_int));
+  bad_buf_ = cl_.buffer("bad-sample and safety-bound counts", (size_t)tile_pixels_ * 2 * sizeof(cl_int));
   if (!uses_photons(opt_.method)) rays_buf_ = cl_.buffer("ray counts", (size_t)tile_pixels_ * sizeof(cl_int));
   base_radius_ = opt_.radius > 0 ? opt_.radius : dev_->radius / 100.0;
   camera_medium_ = medium_at(scene_, camera_.pos);
@@ -136,7 +136,7 @@ RenderParams Renderer::make_params(long long pass) const {
              : opt_.method == Method::QuasiSpecular ? METHOD_QS : METHOD_EYELIGHT;
   p.bdd = opt_.bdd;
   p.variant = opt_.variant == Variant::Alt ? VARIANT_ALT : VARIANT_MAIN;
-  p.max_depth = opt_.max_depth;
+  p.max_depth = std::max(0, opt_.max_depth);  // -1 (unset) is resolved by the render job; here none
   p.light_count = (int)scene_.lights.size();
   p.emit_tri_count = (int)scene_.emit_tris.size();
   p.photon_count = (int)photons_in_tree_;
@@ -148,7 +148,7 @@ RenderParams Renderer::make_params(long long pass) const {
   p.flags = (opt_.photon_direct ? PARAM_PHOTON_DIRECT : 0) | (scene_.sensors.empty() ? 0 : PARAM_SENSORS);
   p.spp = opt_.spp_per_pass;
   p.max_photons = (int)(opt_.max_stored > 0 ? opt_.max_stored : 4 * opt_.photons);
-  p.rr_depth = 3;
+  p.cut_probe = (float)opt_.cut_probe;
   p.gather_kernel = opt_.gather_kernel;
   for (int t = 0; t < 4; ++t) p.tag_start[t] = tag_start_[t];
   p.camera_medium = camera_medium_;
@@ -164,20 +164,29 @@ void Renderer::photon_pass(long long pass, PassStats& st) {
   int karg = dev_->set_args(photon_kernel_, params_buf_);
   for (int attempt = 0;; ++attempt) {
     q.enqueueWriteBuffer(params_buf_, CL_TRUE, 0, sizeof p, &p);
-    cl_uint zero = 0;
-    q.enqueueWriteBuffer(photon_count_buf_, CL_TRUE, 0, sizeof zero, &zero);
     photon_kernel_.setArg(karg + 2, photon_buf_);
     photon_kernel_.setArg(karg + 3, photon_count_buf_);
-    // Launches of at most 2^22 photons keep each kernel short (watchdogs, interrupt latency).
+    // Launches of at most 2^22 photons keep each kernel short (watchdogs,
+    // interrupt latency) and the counters of cut paths within a uint
+    // (kernels/shared/types.h, PHOTON_STAT_*): they are read and reset after
+    // each launch; the deposit counter runs on.
     const long long chunk = 1 << 22;
+    cl_uint stored = 0;
+    st.photons_cut = st.photons_safety = 0;
+    st.photon_cut_power = 0.0;
     for (long long first = 0; first < n; first += chunk) {
+      cl_uint counters[PHOTON_STAT_COUNT] = {stored, 0, 0, 0};
+      q.enqueueWriteBuffer(photon_count_buf_, CL_TRUE, 0, sizeof counters, counters);
       cl_uint cnt = (cl_uint)std::min(chunk, n - first);
       photon_kernel_.setArg(karg, (cl_uint)first);
       photon_kernel_.setArg(karg + 1, cnt);
       q.enqueueNDRangeKernel(photon_kernel_, cl::NullRange, global_size(cnt), cl::NDRange(local_size_));
+      q.enqueueReadBuffer(photon_count_buf_, CL_TRUE, 0, sizeof counters, counters);
+      stored = counters[PHOTON_STAT_STORED];
+      st.photons_cut += counters[PHOTON_STAT_CUT];
+      st.photon_cut_power += (double)counters[PHOTON_STAT_CUT_POWER] / PHOTON_CUT_POWER_UNITS;
+      st.photons_safety += counters[PHOTON_STAT_SAFETY];
     }
-    cl_uint stored = 0;
-    q.enqueueReadBuffer(photon_count_buf_, CL_TRUE, 0, sizeof stored, &stored);
     if (stored <= (cl_uint)p.max_photons) {
       photons_.resize(stored);
       break;
@@ -239,7 +248,7 @@ void Renderer::camera_pass(long long pass, PassStats& st) {
   auto& q = cl_.queue();
   const int pixels = film_.width * film_.height;
   std::vector<float> out((size_t)tile_pixels_ * LAYER_COUNT * 3);
-  std::vector<cl_int> bad(tile_pixels_);
+  std::vector<cl_int> bad((size_t)tile_pixels_ * 2);
   int karg = dev_->set_args(camera_kernel_, params_buf_);
   camera_kernel_.setArg(karg, out_buf_);
   camera_kernel_.setArg(karg + 1, bad_buf_);
@@ -256,13 +265,14 @@ void Renderer::camera_pass(long long pass, PassStats& st) {
     q.enqueueWriteBuffer(params_buf_, CL_TRUE, 0, sizeof p, &p);
     q.enqueueNDRangeKernel(camera_kernel_, cl::NullRange, global_size(p.tile_count), cl::NDRange(local_size_));
     q.enqueueReadBuffer(out_buf_, CL_TRUE, 0, (size_t)p.tile_count * LAYER_COUNT * 3 * sizeof(float), out.data());
-    q.enqueueReadBuffer(bad_buf_, CL_TRUE, 0, (size_t)p.tile_count * sizeof(cl_int), bad.data());
+    q.enqueueReadBuffer(bad_buf_, CL_TRUE, 0, (size_t)p.tile_count * 2 * sizeof(cl_int), bad.data());
     pass_film.add(out.data(), first, p.tile_count, p.spp, bad.data());
     if (!rays.empty()) {
       q.enqueueReadBuffer(rays_buf_, CL_TRUE, 0, (size_t)p.tile_count * sizeof(cl_int), rays.data());
       for (int i = 0; i < p.tile_count; ++i) st.rays += rays[i];
     }
   }
+  pass_film.set_pass_moments(opt_.spp_per_pass);
   film_.add_film(pass_film);
   film_.samples += opt_.spp_per_pass;
   film_.passes += 1;

@@ -21,6 +21,11 @@ struct PassStats {
   double seconds = 0.0;         // this pass
   double photon_seconds = 0.0;  // photon tracing + tree build
   long long photons_emitted = 0, photons_stored = 0, photons_dropped = 0;
+  // Photon paths a user max_depth ended, their power in units of an emitted
+  // photon's (kernels/shared/types.h, PHOTON_STAT_*), and paths that reached
+  // the safety bound (kernels/shared/path_depth.h).
+  long long photons_cut = 0, photons_safety = 0;
+  double photon_cut_power = 0.0;
   double radius = 0.0;
   long long rays = 0;           // rays traced by the camera pass (path tracer only; 0 otherwise)
 };

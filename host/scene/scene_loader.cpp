@@ -9,6 +9,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "kernels/shared/path_depth.h"
 #include "scene/lights.h"
 #include "scene/materials.h"
 #include "scene/media.h"
@@ -338,6 +339,11 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
     // Copying (and most uses of) a JSON tree recurse: bound its depth first.
     if (json_depth(r.json()) > kMaxRenderDepth)
       r.fail("nested deeper than " + std::to_string(kMaxRenderDepth) + " levels");
+    // Every key is applied by `quasar render` (a command-line option wins):
+    // an unknown one is refused, never ignored.
+    r.allow_keys({"spp", "max_depth"});
+    if (r.has("spp")) r.at("spp").integer(1, 1 << 30);
+    if (r.has("max_depth")) r.at("max_depth").integer(0, PATH_SAFETY_EVENTS);
     scene.render_defaults = std::move(root_json["render"]);
   }
   scene.features = scene_features(scene.materials, scene.lights);

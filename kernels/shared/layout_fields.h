@@ -22,6 +22,6 @@
   QL_FIELD(RenderParams, light_count) QL_FIELD(RenderParams, photon_count) QL_FIELD(RenderParams, radius) \
   QL_FIELD(RenderParams, photon_scale) QL_FIELD(RenderParams, scene_radius) QL_FIELD(RenderParams, ray_eps) \
   QL_FIELD(RenderParams, scene_center) QL_FIELD(RenderParams, flags) QL_FIELD(RenderParams, spp) \
-  QL_FIELD(RenderParams, max_photons) QL_FIELD(RenderParams, rr_depth) QL_FIELD(RenderParams, tile_offset) \
+  QL_FIELD(RenderParams, max_photons) QL_FIELD(RenderParams, cut_probe) QL_FIELD(RenderParams, tile_offset) \
   QL_FIELD(RenderParams, tile_count) QL_FIELD(RenderParams, camera_medium) \
   QL_SIZE(Photon) QL_FIELD(Photon, tag) QL_FIELD(Photon, power) QL_FIELD(Photon, flags) QL_FIELD(Photon, wi) QL_FIELD(Photon, nrm)

@@ -26,6 +26,7 @@
 #include "intersect.h"
 #include "surface.h"
 #include "hg.h"
+#include "path_depth.h"
 
 /* Bound on the boundary crossings of one shadow ray; a ray that needs more
  * (a very concave index-matched mesh) is taken as blocked. */
@@ -87,14 +88,15 @@ QFN int medium_after(const SceneView* s, int prim, vec3 dir, int med) {
 
 /* An index-matched boundary is no scattering event: the ray goes on, in the
  * medium on the other side. Returns 0 if sh is not such a boundary, 1 if the
- * ray crossed it (the caller continues without counting a vertex), -1 once a
- * path has crossed more than 2 max_depth + 2 of them (the caller stops). */
+ * ray crossed it (the caller continues without counting an event), -1 once a
+ * path has crossed more than PATH_SAFETY_CROSSINGS of them (path_depth.h; the
+ * caller stops and counts the path as one that reached the safety bound). */
 QFN int pass_null_boundary(const SceneView* s, const SurfaceHit* sh, vec3 d, int* med, vec3* o, int* crossings) {
   if (s->mats[sh->mat].spec_kind != SPEC_NULL) return 0;
   *med = medium_after(s, sh->prim, d, *med);
   *o = offset_ray_origin_scaled(sh->p, sh->ng, d, s->p->ray_eps);
   *crossings += 1;
-  return *crossings > 2 * s->p->max_depth + 2 ? -1 : 1;
+  return *crossings > PATH_SAFETY_CROSSINGS ? -1 : 1;
 }
 
 /* Transmittance along a shadow ray from o (already offset off any surface)

@@ -5,13 +5,14 @@
  *
  * Russian roulette is the choice of BSDF part by albedo (bsdf.h): a path is
  * absorbed with probability 1 - sum of part albedos, so throughput weights stay
- * near one and no separate throughput roulette is needed. max_depth bounds the
- * number of scattering vertices. */
+ * near one and no separate throughput roulette is needed. Path length: one
+ * rule for every integrator, path_depth.h (no depth limit by default). */
 #ifndef QUASAR_PATH_INTEGRATOR_H
 #define QUASAR_PATH_INTEGRATOR_H
 #include "surface.h"
 #include "lights.h"
 #include "rng.h"
+#include "path_depth.h"
 #if QF_MEDIA
 #include "medium.h"
 #endif
@@ -65,27 +66,33 @@ QFN vec3 nee_volume(const SceneView* s, vec3 x, vec3 d, int med, int use_mis, Rn
 }
 #endif
 
-/* One camera path through pixel (px, py). Writes the beauty value and the
- * directly seen emission (a layer of it) into out[0..2], out[3..5].
+/* One camera path. Writes the beauty value, the directly seen emission (a
+ * layer of it) and the meter's estimate of the light a user max_depth cut
+ * (path_depth.h; zero without a cap). Returns 1 if the path reached the
+ * safety bound of path_depth.h (the caller counts it), else 0.
  *
  * With media (QF_MEDIA) the path tracks the medium it is in, samples a free
  * flight in it (medium.h) before every surface, and at a volume scattering
  * event does next-event estimation (MIS against the phase function) and
- * samples the Henyey-Greenstein phase function; a volume event counts as a
- * vertex toward max_depth. Index-matched boundaries are crossed without an
- * event; their crossings are bounded separately (2 max_depth + 2). */
-QFN void path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* beauty, vec3* emitted, int* rays) {
-  vec3 L = v3s(0.0f), Lemit = v3s(0.0f);
+ * samples the Henyey-Greenstein phase function; a volume event is a
+ * scattering event of path_depth.h. Index-matched boundaries are crossed
+ * without an event. */
+QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* beauty, vec3* emitted, vec3* cut_light,
+                          int* rays) {
+  vec3 L = v3s(0.0f), Lemit = v3s(0.0f), Lcut = v3s(0.0f);
+  vec3* acc = &L;         /* where light found goes: L, or Lcut once past the cap */
+  vec3* acc_emit = &Lemit;
   vec3 T = v3s(1.0f);
   int specular_chain = 1; /* every event so far purely specular */
   float last_pdf = 0.0f;  /* solid-angle pdf of the last non-specular BSDF sample */
   vec3 last_p = o;
   int med = -1; /* the medium the ray is in, -1 vacuum */
+  int events = 0, cut = 0, safety = 0;
 #if QF_MEDIA
   med = s->p->camera_medium;
   int crossings = 0;
 #endif
-  for (int depth = 0; depth <= s->p->max_depth; ++depth) {
+  for (int it = 0; it < PATH_SAFETY_ITERATIONS; ++it) {
     Hit h;
     int hit = bvh_intersect(s->nodes, s->tris, o, d, Q_BIG, &h);
     *rays += 1;
@@ -96,9 +103,14 @@ QFN void path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* b
       FreeFlight ff = medium_sample_flight(m, hit ? h.t : Q_BIG, uc, ut);
       T = vmul(T, ff.weight);
       if (ff.scattered) {
-        if (depth == s->p->max_depth) break;
+        int step = camera_depth_step(s->p, events, &cut, &T, rng);
+        if (step != DEPTH_GO) {
+          safety = step == DEPTH_SAFETY;
+          break;
+        }
+        if (cut) acc = acc_emit = &Lcut;
         vec3 x = vmadd(o, d, ff.t);
-        L = vadd(L, vmul(T, nee_volume(s, x, d, med, 1, rng)));
+        *acc = vadd(*acc, vmul(T, nee_volume(s, x, d, med, 1, rng)));
         float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
         /* Russian roulette on the throughput a volume event leaves (the
          * surface events have theirs in the choice of BSDF part). */
@@ -109,6 +121,7 @@ QFN void path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* b
         last_pdf = hg_eval(m->g, vdot(d, wi));
         last_p = x;
         specular_chain = 0;
+        events += 1;
         o = x;
         d = wi;
         continue;
@@ -121,32 +134,37 @@ QFN void path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* b
     if (sh.light >= 0) {
       vec3 Le = light_radiance(&s->lights[sh.light], sh.ng, wo);
       if (specular_chain) {
-        Lemit = vadd(Lemit, vmul(T, Le));
+        *acc_emit = vadd(*acc_emit, vmul(T, Le));
       } else {
         /* After a purely specular bounce (last_pdf = 0) next-event estimation
          * could not have found this light: the BSDF path takes it all. */
         float w = last_pdf > 0.0f ? mis_power(last_pdf, light_pdf(s, sh.light, sh.prim, last_p, sh.p, sh.ng)) : 1.0f;
-        L = vadd(L, vscale(vmul(T, Le), w));
+        *acc = vadd(*acc, vscale(vmul(T, Le), w));
       }
     }
 #if QF_MEDIA
     {
       int nb = pass_null_boundary(s, &sh, d, &med, &o, &crossings);
-      if (nb < 0) break;
-      if (nb > 0) {
-        depth -= 1;
-        continue;
+      if (nb < 0) {
+        safety = 1;
+        break;
       }
+      if (nb > 0) continue;
     }
 #endif
-    if (depth == s->p->max_depth) break;
+    int step = camera_depth_step(s->p, events, &cut, &T, rng);
+    if (step != DEPTH_GO) {
+      safety = step == DEPTH_SAFETY;
+      break;
+    }
+    if (cut) acc = acc_emit = &Lcut;
     if (!surface_orient(s, &sh, wo)) break;
     Bsdf b = material_bsdf(s, &sh);
     Frame f = frame_from(sh.ns);
     vec3 wo_l = frame_to_local(f, wo);
     if (b.spec_kind != SPEC_DIELECTRIC && wo_l.z <= 0.0f) break;
     if (b.spec_kind != SPEC_DIELECTRIC)
-      L = vadd(L, vmul(T, nee_direct(s, &sh, &b, f, wo_l, PART_NONSPEC, 1, med, rng, rays)));
+      *acc = vadd(*acc, vmul(T, nee_direct(s, &sh, &b, f, wo_l, PART_NONSPEC, 1, med, rng, rays)));
     float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
     BsdfSample bs;
     if (!bsdf_sample(&b, wo_l, u0, u1, u2, PART_DIFFUSE | PART_LOBE | PART_SPEC, &bs)) break;
@@ -164,6 +182,7 @@ QFN void path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* b
       last_pdf = bsdf_pdf(&b, wo_l, bs.wi, PART_DIFFUSE | PART_LOBE | PART_SPEC);
     }
     last_p = sh.p;
+    events += 1;
 #if QF_MEDIA
     med = medium_after(s, sh.prim, wi, med);
 #endif
@@ -173,6 +192,8 @@ QFN void path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* b
   (void)med;
   *beauty = vadd(L, Lemit);
   *emitted = Lemit;
+  *cut_light = Lcut;
+  return safety;
 }
 
 #endif

@@ -18,7 +18,7 @@
  * event does not increase nd; in the main variant a later Fs volume vertex
  * gathers nothing (the rules give Fd only), so only the first volume vertex
  * is ever used, while the alternative variant gathers E0 at every volume
- * vertex before the first Fd scattering (bounded by max_depth). Each volume
+ * vertex before the first Fd scattering (path_depth.h bounds the chain). Each volume
  * gather is corrected for the part of its ball beyond the plane of the last
  * surface the path left inside the medium (volume_gather.h). */
 #ifndef QUASAR_PHOTON_INTEGRATOR_H
@@ -36,15 +36,24 @@ typedef struct {
 } Layers;
 
 /* One photon's contribution: its tag selects the BSDF parts it is convolved
- * with (0 = not gathered here); k is the density-estimation kernel value. */
+ * with (0 = not gathered here); k is the density-estimation kernel value,
+ * k_half the same kernel over half the radius (0 outside it). */
 QFN void gather_one(QG const Photon* q, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts_e0,
-                    int parts_eqc, int parts_ed, float k, float plane, vec3* acc) {
+                    int parts_eqc, int parts_ed, float k, float k_half, float plane, vec3* acc, vec3* acc_half) {
   if (!kd_photon_accept(q, sh->p, sh->ng, KD_ACCEPT_COS, plane)) return;
   int parts = q->tag == TAG_E0 ? parts_e0 : (q->tag == TAG_EQC ? parts_eqc : parts_ed);
   if (!parts) return;
-  vec3 fv = bsdf_eval(b, wo_l, frame_to_local(f, v3ga(q->wi)), parts);
-  acc[q->tag] = vadd(acc[q->tag], vscale(vmul(fv, v3ga(q->power)), k));
+  vec3 fv = vmul(bsdf_eval(b, wo_l, frame_to_local(f, v3ga(q->wi)), parts), v3ga(q->power));
+  acc[q->tag] = vadd(acc[q->tag], vscale(fv, k));
+  *acc_half = vadd(*acc_half, vscale(fv, k_half));
 }
+
+/* The bias indicator (LAYER_BIAS): density estimation with radius r is
+ * biased by about c r^2 (the curvature of the illumination over the disc or
+ * ball), so the same estimate at r / 2, taken from the same photons, differs
+ * from it by about (3/4) c r^2: E(r) - E(r/2) is measured per vertex and the
+ * host turns it into a bias estimate of the image (4/3 of it, noise
+ * subtracted; render/error_budget.cpp). Fixed radius only (--knn: 0). */
 
 /* Radiance toward wo from the photons around sh, per tag, each convolved with
  * the BSDF parts its rule selects (parts_e0/eqc/ed; 0 = skip the tag). */
@@ -56,6 +65,7 @@ QFN void gather_photons(const SceneView* s, QG const Photon* ph, const SurfaceHi
   acc[0] = v3s(0.0f);
   acc[1] = v3s(0.0f);
   acc[2] = v3s(0.0f);
+  vec3 acc_half = v3s(0.0f); /* every tag together, radius r / 2 */
   float r2 = p->radius * p->radius;
   /* Photons farther than the radius from the tangent plane belong to other surfaces. */
   float plane = p->radius;
@@ -81,21 +91,26 @@ QFN void gather_photons(const SceneView* s, QG const Photon* ph, const SurfaceHi
       /* With fewer than k photons in the radius, the radius itself is the area. */
       if (n < p->knn) kr2 = r2;
       if (!(kr2 > 0.0f)) continue;
+      vec3 unused = v3s(0.0f);
       for (int j = 0; j < n; ++j)
         gather_one(&tree[idx[j]], sh, b, f, wo_l, parts_e0, parts_eqc, parts_ed,
-                   kd_kernel(p->gather_kernel, d2[j], kr2), plane, acc);
+                   kd_kernel(p->gather_kernel, d2[j], kr2), 0.0f, plane, acc, &unused);
     } else {
       KdIter it;
       kd_iter_init(&it, sh->p, r2);
       int j;
-      while ((j = kd_iter_next(&it, tree, count)) >= 0)
-        gather_one(&tree[j], sh, b, f, wo_l, parts_e0, parts_eqc, parts_ed,
-                   kd_kernel(p->gather_kernel, kd_dist2(&tree[j], sh->p), r2), plane, acc);
+      while ((j = kd_iter_next(&it, tree, count)) >= 0) {
+        float d2 = kd_dist2(&tree[j], sh->p);
+        gather_one(&tree[j], sh, b, f, wo_l, parts_e0, parts_eqc, parts_ed, kd_kernel(p->gather_kernel, d2, r2),
+                   kd_kernel(p->gather_kernel, d2, 0.25f * r2), plane, acc, &acc_half);
+      }
     }
   }
   out->v[LAYER_E0] = vadd(out->v[LAYER_E0], vmul(T, acc[TAG_E0]));
   out->v[LAYER_EQC] = vadd(out->v[LAYER_EQC], vmul(T, acc[TAG_EQC]));
   out->v[LAYER_ED] = vadd(out->v[LAYER_ED], vmul(T, acc[TAG_ED]));
+  if (p->knn == 0)
+    out->v[LAYER_BIAS] = vadd(out->v[LAYER_BIAS], vmul(T, vsub(vadd(vadd(acc[0], acc[1]), acc[2]), acc_half)));
 }
 
 #if QF_MEDIA
@@ -109,9 +124,15 @@ QFN void camera_plane_after(const SurfaceHit* sh, vec3 d, int med, int* has_plan
 }
 #endif
 
-/* One camera path of the photon methods; adds its layers into *out. */
-QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, vec3 d, Rng* rng, Layers* out) {
+/* One camera path of the photon methods; adds its layers into *out. Light
+ * the path finds after a user max_depth cut it (path_depth.h) goes to
+ * out->v[LAYER_CUT] instead. Returns 1 if the path reached the safety bound. */
+QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, vec3 d, Rng* rng, Layers* out) {
   QC const RenderParams* p = s->p;
+  Layers past_cap; /* what the path finds once past the cap */
+  for (int l = 0; l < LAYER_COUNT; ++l) past_cap.v[l] = v3s(0.0f);
+  Layers* dst = out;
+  int events = 0, cut = 0, safety = 0;
   vec3 T = v3s(1.0f);
   int nd = 0;             /* truly diffuse scatterings so far */
   int first = 1;          /* no non-purely-specular vertex visited yet */
@@ -127,7 +148,7 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
   int has_plane = 0;
   vec3 plane_p = v3s(0.0f), plane_n = v3s(0.0f);
 #endif
-  for (int depth = 0; depth <= p->max_depth; ++depth) {
+  for (int it = 0; it < PATH_SAFETY_ITERATIONS; ++it) {
     Hit h;
     int hit = bvh_intersect(s->nodes, s->tris, o, d, Q_BIG, &h);
 #if QF_MEDIA
@@ -138,7 +159,12 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
       if (!ff.scattered) {
         T = vmul(T, ff.weight);
       } else {
-        if (depth == p->max_depth) break;
+        int step = camera_depth_step(p, events, &cut, &T, rng);
+        if (step != DEPTH_GO) {
+          safety = step == DEPTH_SAFETY;
+          break;
+        }
+        if (cut) dst = &past_cap;
         vec3 x = vmadd(o, d, ff.t);
         vec3 wo = vneg(d);
         int is_fs = medium_is_fs(m, p->method);
@@ -152,33 +178,36 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
         vec3 Tv = vmul(T, ff.tr_pdf);       /* for the photon estimate, which holds sigma_s */
         T = vmul(T, ff.weight);             /* after the event */
         if (take[TAG_E0] && !photon_direct)
-          out->v[LAYER_DIRECT] = vadd(out->v[LAYER_DIRECT], vmul(T, nee_volume(s, x, d, med, 0, rng)));
-        vec3 acc[3];
-        acc[0] = v3s(0.0f);
-        acc[1] = v3s(0.0f);
-        acc[2] = v3s(0.0f);
+          dst->v[LAYER_DIRECT] = vadd(dst->v[LAYER_DIRECT], vmul(T, nee_volume(s, x, d, med, 0, rng)));
+        vec3 acc[3], acc_h[3]; /* acc_h: the same gathers at radius r / 2 */
         if (p->tag_start[0] < 0) {
-          volume_gather(ph, p->photon_count, x, wo, m->g, p->radius, take, acc); /* one tree, all tags */
+          volume_gather2(ph, p->photon_count, x, wo, m->g, p->radius, take, acc, acc_h); /* one tree, all tags */
         } else {
           for (int tag = 0; tag < 3; ++tag) {
+            acc[tag] = acc_h[tag] = v3s(0.0f);
             if (!take[tag]) continue;
             int only[3];
             only[0] = tag == 0;
             only[1] = tag == 1;
             only[2] = tag == 2;
-            vec3 one[3];
-            volume_gather(ph + p->tag_start[tag], p->tag_start[tag + 1] - p->tag_start[tag], x, wo, m->g, p->radius,
-                          only, one);
+            vec3 one[3], one_half[3];
+            volume_gather2(ph + p->tag_start[tag], p->tag_start[tag + 1] - p->tag_start[tag], x, wo, m->g, p->radius,
+                           only, one, one_half);
             acc[tag] = one[tag];
+            acc_h[tag] = one_half[tag];
           }
         }
+        vec3 Tv_half = Tv;
         if (has_plane) {
-          float frac = volume_ball_inside_fraction(vdot(vsub(plane_p, x), plane_n), p->radius);
-          Tv = vscale(Tv, 1.0f / frac);
+          float h = vdot(vsub(plane_p, x), plane_n);
+          Tv = vscale(Tv, 1.0f / volume_ball_inside_fraction(h, p->radius));
+          Tv_half = vscale(Tv_half, 1.0f / volume_ball_inside_fraction(h, 0.5f * p->radius));
         }
-        out->v[LAYER_E0] = vadd(out->v[LAYER_E0], vmul(Tv, acc[TAG_E0]));
-        out->v[LAYER_EQC] = vadd(out->v[LAYER_EQC], vmul(Tv, acc[TAG_EQC]));
-        out->v[LAYER_ED] = vadd(out->v[LAYER_ED], vmul(Tv, acc[TAG_ED]));
+        dst->v[LAYER_E0] = vadd(dst->v[LAYER_E0], vmul(Tv, acc[TAG_E0]));
+        dst->v[LAYER_EQC] = vadd(dst->v[LAYER_EQC], vmul(Tv, acc[TAG_EQC]));
+        dst->v[LAYER_ED] = vadd(dst->v[LAYER_ED], vmul(Tv, acc[TAG_ED]));
+        dst->v[LAYER_BIAS] = vadd(dst->v[LAYER_BIAS], vsub(vmul(Tv, vadd(vadd(acc[0], acc[1]), acc[2])),
+                                                           vmul(Tv_half, vadd(vadd(acc_h[0], acc_h[1]), acc_h[2]))));
         first = 0;
         specular_chain = 0;
         float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
@@ -189,6 +218,7 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
         float q = qmin(1.0f, vmaxc(ff.weight));
         if (!(u0 < q)) break;
         T = vscale(T, 1.0f / q);
+        events += 1;
         o = x;
         d = hg_sample(m->g, u1, u2, d);
         continue;
@@ -199,20 +229,29 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
     SurfaceHit sh = surface_at(s, o, d, h);
     vec3 wo = vneg(d);
     if (sh.light >= 0 && specular_chain)
-      out->v[LAYER_EMIT] = vadd(out->v[LAYER_EMIT], vmul(T, light_radiance(&s->lights[sh.light], sh.ng, wo)));
+      dst->v[LAYER_EMIT] = vadd(dst->v[LAYER_EMIT], vmul(T, light_radiance(&s->lights[sh.light], sh.ng, wo)));
 #if QF_MEDIA
     {
       int nb = pass_null_boundary(s, &sh, d, &med, &o, &crossings);
-      if (nb < 0) break;
+      if (nb < 0) {
+        safety = 1;
+        break;
+      }
       if (nb > 0) {
         /* A medium's boundary; not a transparent sensor within a medium. */
         if (s->shade[sh.prim].medium >= 0) camera_plane_after(&sh, d, med, &has_plane, &plane_p, &plane_n);
-        depth -= 1;
         continue;
       }
     }
 #endif
-    if (depth == p->max_depth) break;
+    {
+      int step = camera_depth_step(p, events, &cut, &T, rng);
+      if (step != DEPTH_GO) {
+        safety = step == DEPTH_SAFETY;
+        break;
+      }
+      if (cut) dst = &past_cap;
+    }
     if (!surface_orient(s, &sh, wo)) break;
     Bsdf b = material_bsdf(s, &sh);
     Frame f = frame_from(sh.ns);
@@ -229,9 +268,9 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
       VertexRule rule = camera_rule(p->variant, p->bdd, first, nd);
       int parts_e0 = rule_parts(rule.e0, fd_parts, fs_parts);
       if (parts_e0 && !photon_direct)
-        out->v[LAYER_DIRECT] = vadd(out->v[LAYER_DIRECT], vmul(T, nee_direct(s, &sh, &b, f, wo_l, parts_e0, 0, med, rng, &rays)));
+        dst->v[LAYER_DIRECT] = vadd(dst->v[LAYER_DIRECT], vmul(T, nee_direct(s, &sh, &b, f, wo_l, parts_e0, 0, med, rng, &rays)));
       gather_photons(s, ph, &sh, &b, f, wo_l, parts_e0, rule_parts(rule.eqc, fd_parts, fs_parts),
-                     rule_parts(rule.ed, fd_parts, fs_parts), T, out);
+                     rule_parts(rule.ed, fd_parts, fs_parts), T, dst);
       first = 0;
       specular_chain = 0;
     }
@@ -247,6 +286,7 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
     if ((vdot(wi, sh.ng) > 0.0f) != (bs.wi.z > 0.0f)) break;
     T = vmul(T, bs.weight);
     if (b.spec_kind == SPEC_DIELECTRIC) T = vscale(T, bsdf_radiance_scale(&b, wo_l, bs.wi));
+    events += 1;
 #if QF_MEDIA
     med = medium_after(s, sh.prim, wi, med);
     camera_plane_after(&sh, wi, med, &has_plane, &plane_p, &plane_n);
@@ -255,6 +295,8 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
     d = wi;
   }
   (void)med;
+  for (int l = 1; l < LAYER_SUMMED; ++l) out->v[LAYER_CUT] = vadd(out->v[LAYER_CUT], past_cap.v[l]);
+  return safety;
 }
 
 #endif

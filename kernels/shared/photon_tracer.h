@@ -18,14 +18,19 @@
  * the same rule, then scattered by the HG phase function: a truly diffuse
  * event (tag Ed) unless the medium is quasi-specular in the quasi-specular
  * method (tag Eqc unless Ed). Index-matched boundaries are crossed without an
- * event (crossings bounded by 2 max_depth + 2). Emitters are outside every
- * medium (the loader checks). */
+ * event. Emitters are outside every medium (the loader checks).
+ *
+ * Path length (path_depth.h): photons end by Russian roulette. A photon that
+ * would scatter beyond a user max_depth, or that reaches the safety bound, is
+ * still deposited where it arrived, then counted with its power in the
+ * kernel's counters (PHOTON_STAT_*), which the host reports. */
 #ifndef QUASAR_PHOTON_TRACER_H
 #define QUASAR_PHOTON_TRACER_H
 #include "surface.h"
 #include "lights.h"
 #include "rng.h"
 #include "photon_nrm.h"
+#include "path_depth.h"
 #if QF_MEDIA
 #include "medium.h"
 #endif
@@ -51,7 +56,7 @@ QFN int photon_next_tag(int tag, int part, int fs_parts) {
  * (host/photon/photon_order.cpp clears both before the tree build). */
 QFN void photon_write(QG Photon* out, QG uint* counter, int max_photons, vec3 pos, int tag, int events, vec3 power,
                       uint index, vec3 wi, int nrm) {
-  uint slot = atomic_inc(counter);
+  uint slot = atomic_inc(&counter[PHOTON_STAT_STORED]);
   if (slot >= (uint)max_photons) return;
   QG Photon* ph = &out[slot];
   vstore3(ph->pos, pos);
@@ -62,9 +67,23 @@ QFN void photon_write(QG Photon* out, QG uint* counter, int max_photons, vec3 po
   ph->nrm = nrm;
 }
 
-/* Traces photon `index` of pass `pass` and deposits it through `counter`.
- * Photons beyond max_photons are not written but still counted, so the host
- * sees the overflow and never drops photons silently. */
+/* Counts a photon path that `step` (DEPTH_STOP or DEPTH_SAFETY) ended with
+ * `power` left of the `emitted`. */
+QFN void photon_count_cut(QG uint* counter, int step, vec3 power, vec3 emitted) {
+  if (step == DEPTH_SAFETY) {
+    atomic_inc(&counter[PHOTON_STAT_SAFETY]);
+    return;
+  }
+  atomic_inc(&counter[PHOTON_STAT_CUT]);
+  float e = vmaxc(emitted);
+  float ratio = e > 0.0f ? qmin(vmaxc(power) / e, (float)PHOTON_CUT_POWER_CLAMP) : 0.0f;
+  atomic_add(&counter[PHOTON_STAT_CUT_POWER], (uint)(ratio * PHOTON_CUT_POWER_UNITS + 0.5f));
+}
+
+/* Traces photon `index` of pass `pass` and deposits it through `counter`
+ * (counter[PHOTON_STAT_STORED]; the others count cut paths). Photons beyond
+ * max_photons are not written but still counted, so the host sees the
+ * overflow and never drops photons silently. */
 QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* counter) {
   QC const RenderParams* p = s->p;
   Rng rng = rng_make((uint)p->seed, (uint)p->pass, index, RNG_DOMAIN_PHOTON);
@@ -72,6 +91,7 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
   float u0 = rng_u01(&rng), u1 = rng_u01(&rng), u2 = rng_u01(&rng), u3 = rng_u01(&rng), u4 = rng_u01(&rng);
   if (!light_emit_photon(s, u0, u1, u2, u3, u4, &ps)) return;
   vec3 power = vscale(ps.flux, p->photon_scale);
+  const vec3 emitted = power;
   vec3 o = ps.o, d = ps.d;
   if (vlen2(ps.n) > 0.0f) o = offset_ray_origin_scaled(o, ps.n, d, p->ray_eps);
   int tag = TAG_E0;
@@ -80,7 +100,7 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
 #if QF_MEDIA
   int med = -1, crossings = 0;
 #endif
-  for (int depth = 0; depth < p->max_depth; ++depth) {
+  for (int it = 0; it < PATH_SAFETY_ITERATIONS; ++it) {
     Hit h;
     int hit = bvh_intersect(s->nodes, s->tris, o, d, Q_BIG, &h);
 #if QF_MEDIA
@@ -91,6 +111,11 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
       power = vmul(power, ff.weight);
       if (!(vmaxc(power) > 0.0f)) break;
       if (ff.scattered) {
+        int step = photon_depth_step(p, events);
+        if (step != DEPTH_GO) {
+          photon_count_cut(counter, step, power, emitted);
+          break;
+        }
         vec3 x = vmadd(o, d, ff.t);
         if (events > 0 || deposit_direct)
           photon_write(out, counter, p->max_photons, x, tag, events, power, index, vneg(d), PHOTON_NRM_NONE);
@@ -118,11 +143,11 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
         photon_write(out, counter, p->max_photons, sh.p, tag, events, power, index, vneg(d),
                      photon_nrm_encode(sh.ng));
       int nb = pass_null_boundary(s, &sh, d, &med, &o, &crossings);
-      if (nb < 0) break;
-      if (nb > 0) {
-        depth -= 1;
-        continue;
+      if (nb < 0) {
+        photon_count_cut(counter, DEPTH_SAFETY, power, emitted);
+        break;
       }
+      if (nb > 0) continue;
     }
 #endif
     vec3 wo = vneg(d); /* toward where the photon came from */
@@ -139,6 +164,13 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
     int sensor = (p->flags & PARAM_SENSORS) && (s->shade[h.prim].flags & TRI_SENSOR);
     if ((nonspec && (events > 0 || deposit_direct)) || sensor)
       photon_write(out, counter, p->max_photons, sh.p, tag, events, power, index, wo, photon_nrm_encode(sh.ng));
+    {
+      int step = photon_depth_step(p, events);
+      if (step != DEPTH_GO) {
+        photon_count_cut(counter, step, power, emitted);
+        break;
+      }
+    }
     BsdfSample bs;
     float v0 = rng_u01(&rng), v1 = rng_u01(&rng), v2 = rng_u01(&rng);
     if (!bsdf_sample(&b, wo_l, v0, v1, v2, PART_DIFFUSE | PART_LOBE | PART_SPEC, &bs)) break;

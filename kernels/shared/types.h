@@ -178,7 +178,7 @@ typedef struct {
   int method;       /* METHOD_* */
   int bdd;          /* backward diffuse depth N (method.md eq. 5) */
   int variant;      /* VARIANT_MAIN, VARIANT_ALT */
-  int max_depth;    /* bound on path vertices, every method */
+  int max_depth;    /* user cap on scattering events, 0 = none (path_depth.h) */
   int light_count;
   int emit_tri_count;
   int photon_count;   /* photons in the kd-tree this pass */
@@ -191,7 +191,7 @@ typedef struct {
   int flags;          /* PARAM_* */
   int spp;            /* samples per pixel in this pass */
   int max_photons;    /* capacity of the photon buffer */
-  int rr_depth;       /* Russian roulette starts after this many vertices */
+  float cut_probe;    /* share of capped camera paths that go on for the meter (path_depth.h) */
   int gather_kernel;  /* KD_KERNEL_* (kdtree.h) */
   int tile_offset;    /* first pixel of this launch (launches are split in tiles) */
   int tile_count;     /* pixels in this launch */
@@ -237,6 +237,19 @@ typedef struct {
 #define PHOTON_EVENT_SHIFT 4
 #define PHOTON_TAG_MASK 15
 
+/* The photon kernel's counters (one uint each, reset before every launch of
+ * at most 2^22 photons): deposits written, photon paths a user max_depth
+ * ended, their power (max channel over the emitted one, at most
+ * PHOTON_CUT_POWER_CLAMP, in units of 1 / PHOTON_CUT_POWER_UNITS: 2^22 x 512
+ * fits a uint), and paths that reached the safety bound (path_depth.h). */
+#define PHOTON_STAT_STORED 0
+#define PHOTON_STAT_CUT 1
+#define PHOTON_STAT_CUT_POWER 2
+#define PHOTON_STAT_SAFETY 3
+#define PHOTON_STAT_COUNT 4
+#define PHOTON_CUT_POWER_UNITS 128
+#define PHOTON_CUT_POWER_CLAMP 4
+
 /* Per-pixel output of one camera pass; the host accumulates in double. */
 #define LAYER_BEAUTY 0
 #define LAYER_EMIT 1   /* emission seen directly or through specular chains */
@@ -244,7 +257,11 @@ typedef struct {
 #define LAYER_E0 3     /* caustic photons */
 #define LAYER_EQC 4
 #define LAYER_ED 5
-#define LAYER_COUNT 6
+/* Layers 1 .. LAYER_SUMMED - 1 sum to the beauty layer; the others do not. */
+#define LAYER_SUMMED 6
+#define LAYER_CUT 6  /* light past a user max_depth, the meter's estimate (path_depth.h) */
+#define LAYER_BIAS 7 /* photon methods: gathers at radius r minus the same at r / 2 (bias indicator) */
+#define LAYER_COUNT 8
 
 /* ---- Layout checks, same numbers on both sides ---------------------------- */
 QSTATIC_ASSERT(bvhnode_size, sizeof(BvhNode) == 128);

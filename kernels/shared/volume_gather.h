@@ -46,14 +46,22 @@ QFN float volume_ball_inside_fraction(float h, float r) {
   return 1.0f - 0.25f * x * x * (3.0f - x);
 }
 
-/* Per tag (TAG_E0, TAG_EQC, TAG_ED) into acc[0..2]; take[tag] = 0 skips it. */
-QFN void volume_gather(QG const Photon* ph, int count, vec3 x, vec3 wo, float g, float r, const int* take,
-                       vec3* acc) {
+/* Per tag (TAG_E0, TAG_EQC, TAG_ED) into acc[0..2]; take[tag] = 0 skips it.
+ * acc_half (may be 0): the same estimate over the ball of radius r / 2, from
+ * the same walk (the bias indicator of photon_integrator.h). */
+QFN void volume_gather2(QG const Photon* ph, int count, vec3 x, vec3 wo, float g, float r, const int* take,
+                        vec3* acc, vec3* acc_half) {
   acc[0] = v3s(0.0f);
   acc[1] = v3s(0.0f);
   acc[2] = v3s(0.0f);
+  if (acc_half) {
+    acc_half[0] = v3s(0.0f);
+    acc_half[1] = v3s(0.0f);
+    acc_half[2] = v3s(0.0f);
+  }
   if (count <= 0 || !(r > 0.0f) || (take[0] | take[1] | take[2]) == 0) return;
   float inv_v = 3.0f / (4.0f * M_PI_F * r * r * r);
+  float r2_half = 0.25f * r * r;
   KdIter it;
   kd_iter_init(&it, x, r * r);
   int j;
@@ -63,8 +71,16 @@ QFN void volume_gather(QG const Photon* ph, int count, vec3 x, vec3 wo, float g,
     int tag = q->tag;
     if (tag < 0 || tag > 2 || !take[tag]) continue;
     float pg = hg_eval(g, -vdot(v3ga(q->wi), wo));
-    acc[tag] = vadd(acc[tag], vscale(v3ga(q->power), pg * inv_v));
+    vec3 c = vscale(v3ga(q->power), pg * inv_v);
+    acc[tag] = vadd(acc[tag], c);
+    /* The half-radius ball has 1/8 of the volume. */
+    if (acc_half && kd_dist2(q, x) < r2_half) acc_half[tag] = vadd(acc_half[tag], vscale(c, 8.0f));
   }
+}
+
+QFN void volume_gather(QG const Photon* ph, int count, vec3 x, vec3 wo, float g, float r, const int* take,
+                       vec3* acc) {
+  volume_gather2(ph, count, x, wo, g, r, take, acc, 0);
 }
 
 #endif

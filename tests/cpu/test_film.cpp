@@ -35,10 +35,11 @@ TEST(Film, NonFiniteIsCountedNotWritten) {
   std::vector<float> mean(2 * LAYER_COUNT * 3, 1.0f);
   mean[0] = std::numeric_limits<float>::quiet_NaN();
   mean[LAYER_COUNT * 3 + 1] = std::numeric_limits<float>::infinity();
-  int bad[2] = {3, 0};
+  int bad[4] = {3, 1, 0, 0};  // per pixel: non-finite samples dropped, safety-bound paths
   f.add(mean.data(), 0, 2, 1, bad);
   f.samples += 1;
   EXPECT_EQ(f.bad_samples, 3 + 2);  // 3 dropped in the kernel, 2 non-finite means here
+  EXPECT_EQ(f.safety_paths, 1);
   for (float v : f.layer(LAYER_BEAUTY)) EXPECT_TRUE(std::isfinite(v));
 }
 

@@ -35,7 +35,6 @@ TEST(Extremes, FurnaceAtEveryScale) {
     pt.method = Method::PathTrace;
     pt.seed = render_seed(21);
     pt.spp_per_pass = 64;
-    pt.max_depth = 400;
     PassSet s = render_passes(furnace(scale, 0.5), pt, 4, 16, 16);
     expect_finite(s);
     EXPECT_NEAR(image_mean(s) / 2.0, 1.0, 0.01) << "path tracer, scale " << scale;
@@ -68,7 +67,6 @@ TEST(Extremes, AlbedoNearOneLongPaths) {
   pt.method = Method::PathTrace;
   pt.seed = render_seed(23);
   pt.spp_per_pass = 64;
-  pt.max_depth = 100000;
   PassSet s = render_passes(load_scene_from_string(json, "box_furnace.json", "."), pt, 4, 16, 16);
   expect_finite(s);
   double m = image_mean(s);
@@ -117,7 +115,6 @@ TEST(Extremes, OpticallyThinAndThickMedia) {
   pt.method = Method::PathTrace;
   pt.seed = render_seed(41);
   pt.spp_per_pass = 16;
-  pt.max_depth = 256;
   // Absorbing only: the camera sees exp(-tau) of the lamp through 1 m.
   for (double tau : {1e-4, 1e4}) {
     PassSet s = render_passes(medium_box(0.0, tau, 0.0), pt, 2, 8, 8);

@@ -32,7 +32,6 @@ double furnace_mean(const Scene& scene, uint32_t seed) {
   opt.method = Method::PathTrace;
   opt.seed = render_seed(seed);
   opt.spp_per_pass = 64;
-  opt.max_depth = 400;
   PassSet s = render_passes(scene, opt, 8, 16, 16);
   expect_finite(s);
   auto m = s.mean();
@@ -247,7 +246,6 @@ const PassSet& plate_reference() {
     opt.method = Method::PathTrace;
     opt.seed = render_seed(4000);
     opt.spp_per_pass = 128;
-    opt.max_depth = 256;
     PassSet s = render_passes(plate_scene(), opt, 16, 24, 16, kReflected);
     expect_finite(s);
     return s;
@@ -262,7 +260,6 @@ RenderOptions plate_photon_options(Method m) {
   o.photons = 100000;
   o.seed = render_seed(88);
   o.spp_per_pass = 8;
-  o.max_depth = 256;
   // 1 mm: below the plate's thickness (3 mm) and the transport mean free
   // path (1.3 mm), where the radiance in the plate varies; the part of the
   // ball above the plate's top face is corrected for (volume_gather.h).

@@ -26,7 +26,6 @@ TEST(PathTracer, WhiteFurnace) {
     opt.method = Method::PathTrace;
     opt.seed = render_seed(11);
     opt.spp_per_pass = 64;
-    opt.max_depth = 400;
     PassSet s = render_passes(furnace_scene(a), opt, 8, 16, 16);
     expect_finite(s);
     auto m = s.mean();

@@ -130,14 +130,14 @@ TEST(QuasiSpecular, LayersSumToBeauty) {
     std::vector<PassSet> layers;
     render_passes(scene, photon_options(m, 1, 20000), 2, 32, 32, LAYER_BEAUTY, &layers);
     double total = 0, nonzero_layers = 0;
-    for (int l = 1; l < LAYER_COUNT; ++l) {
+    for (int l = 1; l < LAYER_SUMMED; ++l) {
       double s = 0;
       for (double v : layers[l].passes[0]) s += v;
       nonzero_layers += s > 0;
     }
     for (size_t i = 0; i < layers[0].passes[0].size(); ++i) {
       double sum = 0;
-      for (int l = 1; l < LAYER_COUNT; ++l) sum += layers[l].passes[0][i];
+      for (int l = 1; l < LAYER_SUMMED; ++l) sum += layers[l].passes[0][i];
       double b = layers[LAYER_BEAUTY].passes[0][i];
       total += b;
       ASSERT_NEAR(sum, b, 1e-5 * std::max(1.0, std::fabs(b))) << "pixel value " << i;
