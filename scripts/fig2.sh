@@ -3,8 +3,10 @@
 # medium (IOR 1.5, sigma_s 7.5 /mm, HG g = 0.9) on a checkerboard sheet, BDD 1,
 # the standard method (volume scattering truly diffuse) against the
 # quasi-specular medium, at equal wall-clock time, with a long path-traced
-# reference. Prints relMSE under the plate for each and which is closer by how
-# much; writes the images and a side-by-side PNG to out/fig2/.
+# reference. Prints, per region (under the plate; there, checker edges and
+# cell centres; the paper outside), relMSE split into the image's own noise,
+# its bias^2 and the reference's noise, and the mean ratio; writes the images
+# and a side-by-side PNG to out/fig2/. Transport is not truncated.
 #
 # usage: scripts/fig2.sh [BUDGET_SECONDS=30]
 #   REF_TIME=S   seconds of the path-traced reference (default 10 x budget; an
@@ -20,7 +22,7 @@
 #                leave the plate and hit the lamp count), so without a second
 #                reference the table mostly measures the reference.
 #   PHOTONS=N (default 200000)   WIDTH/HEIGHT (default: the scene's 384 x 256)
-#   RADIUS=R     gather radius for both methods, metres (default 0.001: below
+#   RADIUS=R     gather radius for both methods, fixed, metres (default 0.001: below
 #                the plate's 3 mm and its 1.3 mm transport mean free path, over
 #                which the radiance in the plate varies; the scene default,
 #                scene radius / 100 = 2.3 mm, left both methods ~10 % dark
@@ -49,7 +51,8 @@ Q="${QUASAR_BIN:-build/quasar}"
 # shellcheck source=scripts/figure_lib.sh
 . scripts/figure_lib.sh
 mkdir -p "$OUT"
-COMMON=(--max-depth 256 "${RES[@]}")
+# No depth cap: paths end by Russian roulette (kernels/shared/path_depth.h).
+COMMON=("${RES[@]}")
 
 REF="$OUT/reference_pt.exr"
 if [ -f "$REF" ] && [ -f "$OUT/reference_time" ] && [ "$(cat "$OUT/reference_time")" -ge "$REF_TIME" ]; then
@@ -75,13 +78,17 @@ else
   SCORE_REF="$REF"
 fi
 
-# The region under the plate: pixels whose first hit is the plate's boundary.
+# Regions (scripts/regions.py): under the plate (first hit on the plate),
+# there split by where the refracted camera ray meets the checkerboard:
+# within 1.5 mm of a checker line (edges) or more than 3 mm from every line
+# (cell centres); and the paper outside the plate.
 $Q aov "$SCENE" "${RES[@]}" --out "$OUT/aov.exr" > "$OUT/materials.json"
-$PY scripts/regions.py "$OUT/aov.exr" "$OUT/materials.json" "$OUT" under_plate=plate all=all > /dev/null
+$PY scripts/regions.py --scene "$SCENE" "$OUT/aov.exr" "$OUT/materials.json" "$OUT" under_plate=plate \
+  edges=plate:edge\<0.0015 centres=plate:centre\>0.003 outside=paper all=all > /dev/null
+REGIONS=(under_plate edges centres outside)
 
 declare -a NAMES=(standard_bdd1 qs_medium_bdd1)
 declare -A ARGS=([standard_bdd1]="--method standard --bdd 1" [qs_medium_bdd1]="--method qs --bdd 1 --variant main")
-declare -A ERR
 for n in "${NAMES[@]}"; do
   if [ "${TABLE_ONLY:-0}" != 1 ]; then
     echo "fig2: $n, $BUDGET s"
@@ -89,32 +96,48 @@ for n in "${NAMES[@]}"; do
     $Q render "$SCENE" ${ARGS[$n]} --time "$BUDGET" --photons "$PHOTONS" --radius "$RADIUS" --seed 1 "${COMMON[@]}" \
       --out "$OUT/${n}_${BUDGET}s.exr" --quiet
   fi
-  ERR[$n]=$(region_relmse "$OUT/${n}_${BUDGET}s.exr" "$SCORE_REF" "$OUT/mask_under_plate.png")
 done
-FLOOR=0
-if [ -f "$REF2" ]; then
-  d=$(region_relmse "$REF2" "$REF" "$OUT/mask_under_plate.png")
-  # var ~ 1/T: relMSE(r1, r2) ~ 1/T1 + 1/T2, the merged reference's ~ 1/(T1 + T2).
-  FLOOR=$($PY -c "print($d * $T1 * $T2 / ($T1 + $T2) ** 2)")
-fi
+# One JSON line per (image, region): quasar compare, with the image's own
+# noise from its variance layer (--variance), and the references' noise.
+STATS="$OUT/stats_${BUDGET}s.jsonl"
+: > "$STATS"
+for reg in "${REGIONS[@]}"; do
+  for n in "${NAMES[@]}"; do
+    $Q compare "$OUT/${n}_${BUDGET}s.exr" "$SCORE_REF" --mask "$OUT/mask_$reg.png" \
+      --variance "$OUT/${n}_${BUDGET}s.layers.exr" --json |
+      $PY -c "import json,sys; r=json.load(sys.stdin)['results']['a']['regions']['mask']; r['name']='$n'; r['region']='$reg'; print(json.dumps(r))" >> "$STATS"
+  done
+  if [ -f "$REF2" ]; then
+    $Q compare "$REF2" "$REF" --mask "$OUT/mask_$reg.png" --json |
+      $PY -c "import json,sys; r=json.load(sys.stdin)['results']['a']['regions']['mask']; r['name']='refs'; r['region']='$reg'; print(json.dumps(r))" >> "$STATS"
+  fi
+done
+T2=0
+[ -f "$REF2" ] && T2=$(cat "$OUT/reference2_time")
 {
-  printf "\nrelMSE under the plate against the path-traced reference (%s), %s s each, BDD 1, radius %s\n" \
-    "$( [ -f "$REF2" ] && echo "$T1 + $T2 s, merged" || echo "$T1 s")" "$BUDGET" "$RADIUS"
-  printf "%-16s %10s %14s\n" method relMSE "minus ref noise"
-  $PY - "$FLOOR" "${ERR[standard_bdd1]}" "${ERR[qs_medium_bdd1]}" <<'PYEOF'
-import sys
-floor, s, q = (float(x) for x in sys.argv[1:4])
-for name, v in (("standard_bdd1", s), ("qs_medium_bdd1", q)):
-    print(f"{name:<16} {v:10.4g} {v - floor:14.4g}")
-print(f"{'reference noise':<16} {floor:10.4g}   (from two independent references)" if floor > 0 else
-      "reference noise  unknown: give REF2_TIME for a second reference (the values above include it)")
-cs, cq = s - floor, q - floor
-if floor > 0 and min(cs, cq) <= 0:
-    print("the reference's noise is as large as a method's error: no verdict, render longer references")
-else:
-    better, worse, bv, wv = ("quasi-specular medium", "standard", cq, cs) if cq < cs else ("standard", "quasi-specular medium", cs, cq)
-    what = "its own error (reference noise subtracted)" if floor > 0 else "relMSE (reference noise included)"
-    print(f"closer to the reference under the plate: {better}, {what} {wv / bv:.2f}x lower than {worse}")
+  printf "\nFigure 2 at %s s each, BDD 1, radius %s (fixed), %s photons a pass; reference: path tracing, %s\n" \
+    "$BUDGET" "$RADIUS" "$PHOTONS" "$( [ -f "$REF2" ] && echo "$T1 + $T2 s, merged" || echo "$T1 s")"
+  $PY - "$STATS" "$T1" "$T2" <<'PYEOF'
+import json, sys
+rows = [json.loads(l) for l in open(sys.argv[1])]
+t1, t2 = float(sys.argv[2]), float(sys.argv[3])
+by = {(r["region"], r["name"]): r for r in rows}
+print("relMSE against the reference = noise (the image's own, from its variance layer) + bias^2 + the reference's noise")
+print(f"{'region':<12} {'method':<16} {'pixels':>7} {'relMSE':>10} {'noise':>10} {'bias^2':>10} {'mean ratio':>10}")
+for reg in ("under_plate", "edges", "centres", "outside"):
+    # var ~ 1/T: relMSE(r1, r2) ~ 1/T1 + 1/T2, the merged reference's ~ 1/(T1 + T2).
+    refs = by.get((reg, "refs"))
+    floor = refs["rel_mse"] * t1 * t2 / (t1 + t2) ** 2 if refs and t2 > 0 else float("nan")
+    for name in ("standard_bdd1", "qs_medium_bdd1"):
+        r = by[(reg, name)]
+        bias2 = r["rest_rel_mse"] - floor if floor == floor else float("nan")
+        print(f"{reg:<12} {name:<16} {r['pixels']:>7} {r['rel_mse']:>10.3e} {r['noise_rel_mse']:>10.3e} "
+              f"{bias2:>10.3e} {r['mean_ratio']:>10.4f}")
+    print(f"{reg:<12} {'reference noise':<16} {'':>7} {floor:>10.3e}")
+s = by[("under_plate", "standard_bdd1")]["rel_mse"]
+q = by[("under_plate", "qs_medium_bdd1")]["rel_mse"]
+better, ratio = ("quasi-specular medium", s / q) if q < s else ("standard", q / s)
+print(f"under the plate, relMSE (everything included): {better} {ratio:.2f}x lower")
 PYEOF
 } | tee "$OUT/table_${BUDGET}s.txt"
 

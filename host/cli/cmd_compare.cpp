@@ -1,5 +1,5 @@
 // `quasar compare A.exr B.exr [--reference R.exr] [--mask M] [--regions F.json]
-// [--diff D.png] [--json]`: statistics of A against B, or of A and of B against
+// [--diff D.png] [--variance A.layers.exr] [--json]`: statistics of A against B, or of A and of B against
 // R (host/image/compare.h; the output is specified in docs/production.md).
 // Exit status: 0 compared, every input finite; 1 compared, but an input holds
 // NaN or Inf (counted in the output); 2 nothing compared (a file is missing or
@@ -21,7 +21,7 @@ namespace quasar {
 namespace {
 
 struct CompareArgs {
-  std::string a, b, reference, mask, regions, diff, layer;
+  std::string a, b, reference, mask, regions, diff, layer, variance;
   double diff_scale = 0.0;
   bool json = false;
 };
@@ -77,6 +77,25 @@ int run_compare(const CompareArgs& args) {
 
   // Without a reference A is compared with B; with one, A and B with R.
   const Input& ref = args.reference.empty() ? in[1] : in[2];
+  // A's own noise (its render's variance layer): splits A's relMSE into noise and the rest.
+  std::vector<float> var_a;
+  if (!args.variance.empty()) {
+    Input v = load_input("variance", args.variance, "variance");
+    if (v.width != w || v.height != h)
+      throw std::runtime_error("sizes differ: " + args.variance + " is " + std::to_string(v.width) + " x " +
+                               std::to_string(v.height) + ", " + in[0].path + " is " + std::to_string(w) + " x " +
+                               std::to_string(h));
+    var_a = std::move(v.rgb);
+  }
+  auto add_noise = [&](const Input* j, const std::vector<uint8_t>* m, const ImageStats& st,
+                       nlohmann::ordered_json& js) {
+    if (var_a.empty() || j != &in[0]) return;
+    double nz = noise_rel_mse(var_a, ref.rgb, w, h, m);
+    js["noise_rel_mse"] = std::isfinite(nz) ? nlohmann::ordered_json(nz) : nlohmann::ordered_json(nullptr);
+    js["rest_rel_mse"] = std::isfinite(nz) ? nlohmann::ordered_json(st.rel_mse - nz) : nlohmann::ordered_json(nullptr);
+    if (!args.json) std::printf("  %-16s of which A's own noise %.5g, the rest (bias^2 + reference noise) %.5g\n", "", nz,
+                                st.rel_mse - nz);
+  };
   std::vector<const Input*> judged = {&in[0]};
   if (!args.reference.empty()) judged.push_back(&in[1]);
 
@@ -110,10 +129,12 @@ int run_compare(const CompareArgs& args) {
       std::printf("%s against %s\n", j->path.c_str(), ref.path.c_str());
       print_stats("all", all);
     }
+    add_noise(j, nullptr, all, r["all"]);
     for (const auto& m : masks) {
       ImageStats s = compare_images(j->rgb, ref.rgb, w, h, &m.second);
       r["regions"][m.first] = stats_to_json(s);
       if (!args.json) print_stats(m.first.c_str(), s);
+      add_noise(j, &m.second, s, r["regions"][m.first]);
     }
     out["results"][j->key] = r;
   }
@@ -146,6 +167,9 @@ Subcommand register_compare(CLI::App& app) {
   s.app->add_option("--diff", args->diff, "write a false-colour PNG of |A - reference|");
   s.app->add_option("--diff-scale", args->diff_scale, "difference mapped to the top of the colour map (default: max)");
   s.app->add_option("--layer", args->layer, "layer of a layers EXR (emit, direct, E0, Eqc, Ed); default beauty");
+  s.app->add_option("--variance", args->variance,
+                    "A's layers EXR (its \"variance\" layer): also report the part of A's relMSE its own noise "
+                    "explains, and the rest");
   s.app->add_flag("--json", args->json, "machine-readable output on stdout (docs/production.md)");
   s.run = [args] {
     try {

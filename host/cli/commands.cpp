@@ -39,11 +39,15 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
   sub->add_option("--photons", o.photons, "photons emitted per pass")->check(CLI::Range(1LL, 10000000000LL));
   sub->add_option("--max-stored", o.max_stored, "photon buffer capacity (default 4 x --photons)");
   sub->add_option("--knn", o.knn, "k nearest photons (0: fixed radius)")->check(CLI::Range(0, 64));
-  sub->add_option("--radius", o.radius, "gather radius, scene units (default: scene radius / 100)")
+  sub->add_option("--radius", o.radius,
+                  "gather radius, scene units; alone it is fixed (default: shrinking from scene radius / 50, "
+                  "see --alpha)")
       ->check(CLI::PositiveNumber);
   sub->add_option("--kernel", o.gather_kernel, "density-estimation kernel: 0 constant, 1 cone, 2 Epanechnikov")
       ->check(CLI::Range(0, 2));
-  sub->add_option("--alpha", o.alpha, "radius shrinking per pass (progressive photon mapping); 1 = off")
+  sub->add_option("--alpha", o.alpha,
+                  "radius shrinking per pass (progressive photon mapping); default 0.7, or 1 (fixed) with --radius; "
+                  "1 = off (fixed radius, scene radius / 100 unless --radius)")
       ->check(CLI::Range(0.01, 1.0));
   sub->add_option("--max-depth", o.max_depth,
                   "cap on scattering events per path (default: the scene's render.max_depth, else none: paths "

@@ -217,4 +217,18 @@ nlohmann::ordered_json stats_to_json(const ImageStats& s) {
   return j;
 }
 
+double noise_rel_mse(const std::vector<float>& var, const std::vector<float>& ref, int width, int height,
+                     const std::vector<uint8_t>* mask) {
+  check_size(var, width, height, "variance");
+  check_size(ref, width, height, "reference");
+  double sum = 0.0;
+  long long n = 0;
+  for (size_t p = 0; p < (size_t)width * height; ++p) {
+    if ((mask && !(*mask)[p]) || !pixel_finite(&var[p * 3]) || !pixel_finite(&ref[p * 3])) continue;
+    for (int c = 0; c < 3; ++c) sum += var[p * 3 + c] / ((double)ref[p * 3 + c] * ref[p * 3 + c] + kRelMseEps);
+    n += 3;
+  }
+  return n > 0 ? sum / (double)n : std::numeric_limits<double>::quiet_NaN();
+}
+
 }  // namespace quasar

@@ -41,6 +41,14 @@ struct ImageStats {
 ImageStats compare_images(const std::vector<float>& a, const std::vector<float>& ref, int width, int height,
                           const std::vector<uint8_t>* mask = nullptr);
 
+// The part of A's relMSE against `ref` that A's own noise explains: mean over
+// the mask of var / (ref^2 + kRelMseEps), var the per-pixel variance of A's
+// mean (the "variance" layer of a render's layers file,
+// render/error_budget.h). rel_mse minus this is A's bias^2 part (plus the
+// reference's own noise). NaN when no pixel is finite in both.
+double noise_rel_mse(const std::vector<float>& var, const std::vector<float>& ref, int width, int height,
+                     const std::vector<uint8_t>* mask = nullptr);
+
 // Pixels of an RGB image with a NaN or Inf in any channel.
 long long count_nonfinite(const std::vector<float>& rgb, int width, int height);
 

@@ -10,6 +10,15 @@ enum class Variant { Main, Alt };
 
 const char* method_name(Method m);
 
+// Consistent photon estimates by default: the radius shrinks from
+// scene radius / kProgressiveRadiusDivisor with alpha kDefaultAlpha, so that
+// "render longer" always means "closer to the truth" (docs/choosing-settings.md:
+// measured against fixed radii by scripts/tradeoff.sh). A fixed radius
+// (--alpha 1 without --radius) is scene radius / kFixedRadiusDivisor.
+constexpr double kDefaultAlpha = 0.7;
+constexpr double kProgressiveRadiusDivisor = 50.0;
+constexpr double kFixedRadiusDivisor = 100.0;
+
 struct RenderOptions {
   std::string scene;
   Method method = Method::PathTrace;
@@ -24,9 +33,11 @@ struct RenderOptions {
   std::string device;           // index or name substring, "" = default
   std::string out = "out/render.exr";
   int knn = 0;                  // k nearest (0 = fixed radius)
-  double radius = 0.0;          // gather radius in scene units (0 = 1/200 of the scene size)
+  double radius = 0.0;          // gather radius in scene units (0 = default, Renderer::Renderer)
   int gather_kernel = 0;        // KD_KERNEL_* of kernels/shared/kdtree.h
-  double alpha = 1.0;           // progressive radius shrinking (Knaus-Zwicker); 1 = off
+  // Progressive radius shrinking (Knaus-Zwicker); 1 = off; -1 = unset: off
+  // when the user fixes the radius, else kDefaultAlpha (Renderer::Renderer).
+  double alpha = -1.0;
   // User cap on scattering events per path (kernels/shared/path_depth.h):
   // -1 = unset (the scene's "render" block, else none), 0 = none, N = cap.
   int max_depth = -1;

@@ -83,7 +83,9 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
   out_buf_ = cl_.buffer("camera output tile", (size_t)tile_pixels_ * LAYER_COUNT * 3 * sizeof(float));
   bad_buf_ = cl_.buffer("bad-sample and safety-bound counts", (size_t)tile_pixels_ * 2 * sizeof(cl_int));
   if (!uses_photons(opt_.method)) rays_buf_ = cl_.buffer("ray counts", (size_t)tile_pixels_ * sizeof(cl_int));
-  base_radius_ = opt_.radius > 0 ? opt_.radius : dev_->radius / 100.0;
+  if (opt_.alpha < 0) opt_.alpha = opt_.radius > 0 ? 1.0 : kDefaultAlpha;
+  base_radius_ = opt_.radius > 0 ? opt_.radius
+                                 : dev_->radius / (opt_.alpha < 1.0 ? kProgressiveRadiusDivisor : kFixedRadiusDivisor);
   camera_medium_ = medium_at(scene_, camera_.pos);
 }
 
