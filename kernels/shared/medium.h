@@ -67,6 +67,30 @@ QFN FreeFlight medium_sample_flight(QG const Medium* m, float t_surf, float u_ch
   return ff;
 }
 
+/* The point of a volume scattering event at distance t < h->t along the ray
+ * (o, d), hit: whether the ray meets a surface (h). The distance h->t to that
+ * surface carries the rounding error of the intersection, a few ulps of the
+ * coordinates (about 4e-6 at 40 units from the origin), so a flight ending
+ * within that band can put o + t d just past the surface: for a medium's
+ * boundary, outside the medium while the path still counts itself inside,
+ * and it would then scatter on in vacuum, where nothing bounds its flights
+ * (the slab tests, tests/render/test_ad_slab.cpp, saw such walks below a
+ * dielectric slab). A point no farther from the surface's plane than the
+ * robust spawn point on the incoming side (intersect.h, offset_ray_origin)
+ * moves to that spawn point: a shift of a few hundred ulps, inside the band
+ * the intersection cannot resolve anyway. */
+QFN vec3 medium_scatter_point(const SceneView* s, vec3 o, vec3 d, float t, int hit, const Hit* h) {
+  vec3 x = vmadd(o, d, t);
+  if (!hit) return x;
+  QG const TriVerts* tv = &s->tris[h->prim];
+  vec3 p0 = v3ga(tv->p0), p1 = v3ga(tv->p1), p2 = v3ga(tv->p2);
+  vec3 ng = vcross(vsub(p1, p0), vsub(p2, p0));
+  if (vdot(ng, d) > 0.0f) ng = vneg(ng); /* facing the incoming side */
+  vec3 p = vadd(vadd(vscale(p0, 1.0f - h->u - h->v), vscale(p1, h->u)), vscale(p2, h->v));
+  vec3 in = offset_ray_origin_scaled(p, ng, vneg(d), s->p->ray_eps);
+  return vdot(vsub(x, p0), ng) < vdot(vsub(in, p0), ng) ? in : x;
+}
+
 /* 1 if volume scattering in medium m is quasi-specular (Fs) for `method`:
  * only in the quasi-specular method, and only for a "quasi_specular" phase. */
 QFN int medium_is_fs(QG const Medium* m, int method) {

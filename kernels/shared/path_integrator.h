@@ -97,7 +97,7 @@ QFN void path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* b
       T = vmul(T, ff.weight);
       if (ff.scattered) {
         if (depth == s->p->max_depth) break;
-        vec3 x = vmadd(o, d, ff.t);
+        vec3 x = medium_scatter_point(s, o, d, ff.t, hit, &h);
         L = vadd(L, vmul(T, nee_volume(s, x, d, med, 1, rng)));
         float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
         /* Russian roulette on the throughput a volume event leaves (the

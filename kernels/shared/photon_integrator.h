@@ -139,7 +139,7 @@ QFN void photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, v
         T = vmul(T, ff.weight);
       } else {
         if (depth == p->max_depth) break;
-        vec3 x = vmadd(o, d, ff.t);
+        vec3 x = medium_scatter_point(s, o, d, ff.t, hit, &h);
         vec3 wo = vneg(d);
         int is_fs = medium_is_fs(m, p->method);
         VertexRule rule = camera_rule(p->variant, p->bdd, first, nd);

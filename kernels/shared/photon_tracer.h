@@ -91,7 +91,7 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
       power = vmul(power, ff.weight);
       if (!(vmaxc(power) > 0.0f)) break;
       if (ff.scattered) {
-        vec3 x = vmadd(o, d, ff.t);
+        vec3 x = medium_scatter_point(s, o, d, ff.t, hit, &h);
         if (events > 0 || deposit_direct)
           photon_write(out, counter, p->max_photons, x, tag, events, power, index, vneg(d), PHOTON_NRM_NONE);
         float v0 = rng_u01(&rng), v1 = rng_u01(&rng), v2 = rng_u01(&rng);
