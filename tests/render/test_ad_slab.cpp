@@ -346,13 +346,13 @@ void check_reciprocity(const AdRow& r, int spp_per_pass, int passes, uint32_t se
 
 // Collimated normal incidence, index-matched, anisotropic scattering.
 TEST(AdSlab, CollimatedNormalIndexMatched) {
-  check_collimated(ad_row(0.9, 4, 0.5, 1.0, 0), 200000, 30, 1301, 0.01);
+  check_collimated(ad_row(0.9, 4, 0.5, 1.0, 0), 100000, 30, 1301, 0.01);
 }
 
 // Collimated normal incidence through a smooth n = 1.5 boundary (specular
 // reflection part of UR1).
 TEST(AdSlab, CollimatedNormalDielectric) {
-  check_collimated(ad_row(0.9, 1, 0.0, 1.5, 0), 200000, 30, 1302, 0.01);
+  check_collimated(ad_row(0.9, 1, 0.0, 1.5, 0), 100000, 30, 1302, 0.01);
 }
 
 // Oblique collimated incidence, 60 degrees: index-matched, and n = 1.33 with
@@ -374,7 +374,7 @@ TEST(AdSlab, DiffuseIncidenceDielectric) {
   Scene scene = photon_slab(r, true);
   ASSERT_EQ(scene.sensors.size(), 2u);
   const int passes = 30;
-  const long long photons = 200000;
+  const long long photons = 100000;
   Crossings c = trace_slab(scene, photons, passes, 1305);
   ASSERT_EQ((int)c.down_above.size(), passes);
   std::printf("a %.3g, b %.3g, g %.3g, n %.3g, diffuse incidence: %d passes x %lld photons in %.1f s\n", r.a, r.b,
@@ -392,11 +392,11 @@ TEST(AdSlab, DiffuseIncidenceDielectric) {
 // The camera side: path-traced radiance in the box of emitting walls equals
 // UR1 at the view angle (reciprocity, see the header).
 TEST(AdSlab, PathTracedRadianceIsReflectanceIndexMatched) {
-  check_reciprocity(ad_row(0.9, 4, 0.5, 1.0, 30), 64, 30, 1306, 0.01);
+  check_reciprocity(ad_row(0.9, 4, 0.5, 1.0, 30), 256, 30, 1306, 0.01);
 }
 
 TEST(AdSlab, PathTracedRadianceIsReflectanceDielectric) {
-  check_reciprocity(ad_row(0.9, 1, 0.0, 1.5, 60), 64, 30, 1307, 0.01);
+  check_reciprocity(ad_row(0.9, 1, 0.0, 1.5, 60), 256, 30, 1307, 0.01);
 }
 
 }  // namespace quasar::test
