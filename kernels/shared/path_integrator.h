@@ -109,7 +109,7 @@ QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* be
           break;
         }
         if (cut) acc = acc_emit = &Lcut;
-        vec3 x = vmadd(o, d, ff.t);
+        vec3 x = medium_scatter_point(s, o, d, ff.t, hit, &h);
         *acc = vadd(*acc, vmul(T, nee_volume(s, x, d, med, 1, rng)));
         float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
         /* Russian roulette on the throughput a volume event leaves (the

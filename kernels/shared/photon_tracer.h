@@ -116,7 +116,7 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
           photon_count_cut(counter, step, power, emitted);
           break;
         }
-        vec3 x = vmadd(o, d, ff.t);
+        vec3 x = medium_scatter_point(s, o, d, ff.t, hit, &h);
         if (events > 0 || deposit_direct)
           photon_write(out, counter, p->max_photons, x, tag, events, power, index, vneg(d), PHOTON_NRM_NONE);
         float v0 = rng_u01(&rng), v1 = rng_u01(&rng), v2 = rng_u01(&rng);
