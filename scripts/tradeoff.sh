@@ -8,6 +8,11 @@
 #
 # usage: scripts/tradeoff.sh [BUDGETS="1 3 9"] [SEEDS="1 2 3"]
 #   RES=128 (resolution), REF_TIME=300 (seconds per reference), SCENES="cornell_box cornell_qs"
+#   ONLY=REGEX   run only the settings whose name matches (grep -E), e.g. ONLY='std_bdd0($|_alpha|_fixed)'
+# The photon settings run at the defaults unless they say otherwise: since
+# the accuracy release that is a radius shrinking with alpha 0.7 from scene
+# radius / 50 (std_bdd0); std_bdd0_fixed is the earlier default, a fixed
+# radius of scene radius / 100.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 BUDGETS="${1:-1 3 9}"
@@ -35,7 +40,9 @@ SETTINGS=(
   "std_bdd0_photons800k|--method standard --bdd 0 --photons 800000"
   "std_bdd0_knn32|--method standard --bdd 0 --knn 32 --radius 0.02"
   "std_bdd0_radius2x|--method standard --bdd 0 --radius 0.0096"
-  "std_bdd0_shrink0.7|--method standard --bdd 0 --alpha 0.7 --radius 0.0096"
+  "std_bdd0_fixed|--method standard --bdd 0 --alpha 1"
+  "std_bdd0_alpha0.5|--method standard --bdd 0 --alpha 0.5"
+  "std_bdd0_alpha0.9|--method standard --bdd 0 --alpha 0.9"
   "std_bdd0_fastmath|--method standard --bdd 0 --fast-math"
   "pt_fastmath|--method pt --spp-per-pass 4 --fast-math"
 )
@@ -43,7 +50,15 @@ SETTINGS=(
 # Results of earlier runs for other scenes are kept (SCENES=... runs one at a time).
 CSV="$OUT/results.csv"
 [ -f "$CSV" ] || echo "scene,setting,budget_s,seed,seconds,spp,rel_mse,mse" > "$CSV"
-for scene in $SCENES; do grep -v "^$scene," "$CSV" > "$CSV.tmp" || true; mv "$CSV.tmp" "$CSV"; done
+# (With ONLY, only the rows of the settings run again are replaced.)
+for scene in $SCENES; do
+  if [ -n "${ONLY:-}" ]; then
+    awk -F, -v sc="$scene" -v re="$ONLY" '!($1 == sc && $2 ~ re)' "$CSV" > "$CSV.tmp" || true
+  else
+    grep -v "^$scene," "$CSV" > "$CSV.tmp" || true
+  fi
+  mv "$CSV.tmp" "$CSV"
+done
 for scene in $SCENES; do
   ref="$OUT/${scene}_reference.exr"
   # A reference is reused only if it was made at this resolution and length.
@@ -55,6 +70,7 @@ for scene in $SCENES; do
   fi
   for s in "${SETTINGS[@]}"; do
     name="${s%%|*}"; opts="${s#*|}"
+    if [ -n "${ONLY:-}" ] && ! echo "$name" | grep -Eq "$ONLY"; then continue; fi
     for b in $BUDGETS; do
       for seed in $SEEDS; do
         img="$OUT/${scene}_${name}_${b}s_${seed}.exr"

@@ -290,6 +290,7 @@ JobResult run_render_job(const RenderOptions& opt) {
   long long global_spp = start_samples;  // at the last reduction
   bool finish = false;                   // rank 0 said so (ranks other than 0)
   bool reached_target = false;           // --target-error met (rank 0)
+  bool warned_safety = false;
   PhotonCutTotals photon_cuts;
   std::exception_ptr failure;
   auto save_checkpoint = [&](const Film& f) {
@@ -329,6 +330,15 @@ JobResult run_render_job(const RenderOptions& opt) {
         throw ClError("pass " + std::to_string(fail_pass) + ": simulated device failure (QUASAR_TEST_FAIL_PASS)");
       PassStats st = r.run_pass(base_pass + rank + k * ranks);
       photon_cuts.add(st);
+      // Said at once, not only in the summary: every such path cost
+      // PATH_SAFETY_EVENTS events, and the render may crawl.
+      if (!warned_safety && (r.film().safety_paths > 0 || photon_cuts.safety > 0) && !o.quiet) {
+        std::fprintf(stderr, "%swarning: paths reach the safety bound of %d scattering events (%lld camera, %lld "
+                     "photon paths in pass %lld): the scene may never absorb; consider --max-depth\n",
+                     tty ? "\n" : "", PATH_SAFETY_EVENTS, r.film().safety_paths, photon_cuts.safety,
+                     r.film().passes);
+        warned_safety = true;
+      }
       last_pass = st.seconds;
       t = elapsed() - render_t0;
       const Film& f = r.film();

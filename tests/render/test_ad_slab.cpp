@@ -64,7 +64,7 @@
 // every value, with at least 30 passes (|t_29| > 4 has probability 4e-4). The
 // standard errors must also be small enough to mean something (stated per
 // test). Seeds fixed; QUASAR_TEST_SEED overrides. Paths are uncapped
-// (max_depth 100000), as the table's transport is.
+// (the default, kernels/shared/path_depth.h), as the table's transport is.
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -175,7 +175,6 @@ Crossings trace_slab(const Scene& scene, long long photons, int passes, uint32_t
   o.bdd = 0;
   o.photons = photons;
   o.spp_per_pass = 1;
-  o.max_depth = 100000;
   o.seed = render_seed(seed);
   auto t0 = std::chrono::steady_clock::now();
   Renderer r(scene, test_context(), o);
@@ -325,7 +324,6 @@ void check_reciprocity(const AdRow& r, int spp_per_pass, int passes, uint32_t se
   RenderOptions o;
   o.method = Method::PathTrace;
   o.spp_per_pass = spp_per_pass;
-  o.max_depth = 100000;
   o.seed = render_seed(seed);
   auto t0 = std::chrono::steady_clock::now();
   PassSet s = render_passes(scene, o, passes, res, res);

@@ -125,6 +125,11 @@ TEST(Extremes, OpticallyThinAndThickMedia) {
   }
   // Scattering, albedo 1, strongly forward and backward: finite for every
   // method; the thin one transmits exp(-1e-4) unscattered plus what scatters forward.
+  // The thick one, 1e4 mean free paths of a medium that never absorbs, needs
+  // ~1e8 scattering events a path to let light out: far beyond the safety
+  // bound (kernels/shared/path_depth.h). This test is about finite values,
+  // not about that transport, so it caps paths explicitly (metered).
+  pt.max_depth = 256;
   for (double g : {0.999, -0.999}) {
     for (double tau : {1e-4, 1e4}) {
       PassSet s = render_passes(medium_box(tau, 0.0, g), pt, 2, 8, 8);

@@ -260,10 +260,16 @@ RenderOptions plate_photon_options(Method m) {
   o.photons = 100000;
   o.seed = render_seed(88);
   o.spp_per_pass = 8;
-  // 1 mm: below the plate's thickness (3 mm) and the transport mean free
-  // path (1.3 mm), where the radiance in the plate varies; the part of the
-  // ball above the plate's top face is corrected for (volume_gather.h).
-  o.radius = 0.001;
+  // 0.5 mm: well below the plate's thickness (3 mm) and the transport mean
+  // free path (1.3 mm), where the radiance in the plate varies; the part of
+  // the ball above the plate's top face is corrected for (volume_gather.h).
+  // At 1 mm, on untruncated transport, the quasi-specular medium reads 2.1 %
+  // dark against a 60 s path-traced reference of this scene (the bias
+  // indicator, render/error_budget.h, said -3.7 %), the standard method 1.0 %
+  // (indicator -1.7 %); at 0.5 mm the quasi-specular medium reads 0.997
+  // (indicator -0.2 %). Until paths were uncapped both the reference and the
+  // estimators lost ~10 % here at max_depth 256, which hid this bias.
+  o.radius = 0.0005;
   return o;
 }
 

@@ -111,6 +111,32 @@ TEST(StandardMethod, ErrorFallsWithPassesAndShrinkingRadius) {
   EXPECT_LT(e32, e8);
 }
 
+// The defaults are consistent: unless the user fixes the radius, it shrinks
+// from scene radius / 50 (render_options.h); --radius alone fixes it, and so
+// does --alpha 1 alone, at scene radius / 100.
+TEST(StandardMethod, RadiusShrinksByDefaultUnlessFixed) {
+  Scene scene = load_scene(scene_path("cornell_box.json"));
+  scene.camera.width = scene.camera.height = 8;
+  RenderOptions o;
+  o.method = Method::Standard;
+  o.photons = 1000;
+  Renderer by_default(scene, test_context(), o);
+  const double r0 = by_default.radius_for_pass(0);
+  EXPECT_GT(r0, 0.0);
+  EXPECT_LT(by_default.radius_for_pass(100), 0.6 * r0) << "the default radius should shrink";
+  // r_i^2 = r_0^2 prod (j + alpha) / (j + 1) -> 0: the estimate is consistent.
+  EXPECT_LT(by_default.radius_for_pass(100000), 0.1 * r0);
+  RenderOptions fixed = o;
+  fixed.radius = 0.01;
+  Renderer f(scene, test_context(), fixed);
+  EXPECT_EQ(f.radius_for_pass(0), 0.01);
+  EXPECT_EQ(f.radius_for_pass(1000), 0.01);
+  RenderOptions alpha1 = o;
+  alpha1.alpha = 1.0;
+  Renderer a(scene, test_context(), alpha1);
+  EXPECT_NEAR(a.radius_for_pass(1000) / r0, 0.5, 1e-12) << "alpha 1: fixed at scene radius / 100";
+}
+
 TEST(QuasiSpecular, SameAsStandardWithoutSplit) {
   Scene scene = load_scene(scene_path("cornell_box.json"));  // no material has a quasi-specular part
   for (int bdd : {0, 1}) {
