@@ -5,6 +5,7 @@
 
 namespace CLI {
 class App;
+class Validator;
 }
 
 namespace quasar {
@@ -20,5 +21,10 @@ struct Subcommand {
   std::function<int()> run;
 };
 Subcommand register_compare(CLI::App& app);
+
+// A number option's check: a finite number in [lo, hi]. CLI::Range and
+// CLI::PositiveNumber let NaN through (every comparison with NaN is false),
+// and "inf" parses as a number.
+CLI::Validator finite_range(double lo, double hi);
 Subcommand register_aov(CLI::App& app);
 }  // namespace quasar

@@ -43,6 +43,14 @@ Input load_input(const std::string& key, const std::string& path, const std::str
   } catch (const std::exception& e) {
     throw std::runtime_error(path + ": " + e.what());
   }
+  // An 8-bit PNG (say the one written beside a render's EXR) holds sRGB
+  // values: compared as they are with a linear EXR they would be wrong by
+  // the sRGB curve, so they are decoded to linear first (clamped to [0, 1]
+  // and quantised, the PNG remains an approximation of the EXR).
+  if (img.srgb) {
+    for (float& v : in.rgb) v = srgb_to_linear(v);
+    std::fprintf(stderr, "compare: %s holds sRGB values: decoded to linear\n", path.c_str());
+  }
   in.width = img.width;
   in.height = img.height;
   in.nonfinite = count_nonfinite(in.rgb, in.width, in.height);
@@ -144,7 +152,8 @@ Subcommand register_compare(CLI::App& app) {
   s.app->add_option("--mask", args->mask, "mask image (PNG/EXR): nonzero = inside; reported as region \"mask\"");
   s.app->add_option("--regions", args->regions, "JSON file {\"name\": [x0, y0, x1, y1], ...}, pixels, x1/y1 exclusive");
   s.app->add_option("--diff", args->diff, "write a false-colour PNG of |A - reference|");
-  s.app->add_option("--diff-scale", args->diff_scale, "difference mapped to the top of the colour map (default: max)");
+  s.app->add_option("--diff-scale", args->diff_scale, "difference mapped to the top of the colour map (default: max)")
+      ->check(finite_range(0.0, 1e38));
   s.app->add_option("--layer", args->layer, "layer of a layers EXR (emit, direct, E0, Eqc, Ed); default beauty");
   s.app->add_flag("--json", args->json, "machine-readable output on stdout (docs/production.md)");
   s.run = [args] {

@@ -2,6 +2,8 @@
 
 #include <CLI/CLI.hpp>
 
+#include <climits>
+#include <cmath>
 #include <cstdio>
 #include <exception>
 
@@ -24,6 +26,19 @@ int cmd_render(const RenderOptions& opt) {
   return 0;
 }
 
+CLI::Validator finite_range(double lo, double hi) {
+  const std::string range = CLI::detail::to_string(lo) + " to " + CLI::detail::to_string(hi);
+  return CLI::Validator(
+      [lo, hi, range](std::string& text) -> std::string {
+        double x = 0.0;
+        if (!CLI::detail::lexical_cast(text, x)) return "Value " + text + " is not a number";
+        if (!std::isfinite(x)) return "Value " + text + " is not a finite number";
+        if (x < lo || x > hi) return "Value " + text + " not in range " + range;
+        return "";
+      },
+      "FLOAT in " + range);
+}
+
 static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& method, std::string& variant) {
   sub->add_option("scene", o.scene, "scene file (JSON, docs/scene-format.md)")->required();
   sub->add_option("--method", method, "pt (path tracing, the reference) | standard (photon maps, BDD) | qs (quasi-specular)")
@@ -32,32 +47,37 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
   sub->add_option("--variant", variant, "quasi-specular variant: main (eq. 13) | alt (eq. 15)")
       ->check(CLI::IsMember({"main", "alt"}));
   auto* spp = sub->add_option("--spp", o.spp, "samples per pixel (total)")->check(CLI::Range(1, 1 << 30));
-  auto* tm = sub->add_option("--time", o.time_s, "wall-clock budget in seconds")->check(CLI::Range(0.001, 1e7));
+  auto* tm = sub->add_option("--time", o.time_s, "wall-clock budget in seconds")->check(finite_range(0.001, 1e7));
   spp->excludes(tm);
   sub->add_option("--spp-per-pass", o.spp_per_pass, "camera samples per pixel per pass")->check(CLI::Range(1, 4096));
   sub->add_option("--photons", o.photons, "photons emitted per pass")->check(CLI::Range(1LL, 10000000000LL));
-  sub->add_option("--max-stored", o.max_stored, "photon buffer capacity (default 4 x --photons)");
+  sub->add_option("--max-stored", o.max_stored, "photon buffer capacity (default 4 x --photons)")
+      ->check(CLI::Range(1LL, (long long)INT_MAX));  // the kernels count photons in 32 bits
   sub->add_option("--knn", o.knn, "k nearest photons (0: fixed radius)")->check(CLI::Range(0, 64));
+  // Bounded so that r^2 and 1 / (pi r^2) of the density estimate stay normal floats.
   sub->add_option("--radius", o.radius, "gather radius, scene units (default: scene radius / 100)")
-      ->check(CLI::PositiveNumber);
+      ->check(finite_range(1e-15, 1e15));
   sub->add_option("--kernel", o.gather_kernel, "density-estimation kernel: 0 constant, 1 cone, 2 Epanechnikov")
       ->check(CLI::Range(0, 2));
   sub->add_option("--alpha", o.alpha, "radius shrinking per pass (progressive photon mapping); 1 = off")
-      ->check(CLI::Range(0.01, 1.0));
+      ->check(finite_range(0.01, 1.0));
   sub->add_option("--max-depth", o.max_depth, "maximum path vertices")->check(CLI::Range(1, 100000));
+  // As the scene format's "resolution"; the product is checked against 2^26 with the film's memory (job_files.h).
   sub->add_option("--width", o.width, "image width (default: the scene's)")->check(CLI::Range(1, 16384));
   sub->add_option("--height", o.height, "image height (default: the scene's)")->check(CLI::Range(1, 16384));
   sub->add_flag("--photon-direct", o.photon_direct, "direct light from photons instead of next-event estimation");
   sub->add_option("--seed", o.seed, "random seed");
   sub->add_option("--device", o.device, "OpenCL device: index or name substring (see `quasar devices`)");
-  sub->add_option("--out", o.out, "output EXR (a PNG is written beside it)");
+  sub->add_option("--out", o.out, "output EXR, PATH.exr (the PNG is written beside it as PATH.png)");
   sub->add_option("--layers", o.layers, "layers EXR for photon methods (default OUT.layers.exr)");
   sub->add_flag("--fast-math", o.fast_math, "compile kernels with -cl-fast-relaxed-math");
   sub->add_flag("--stats", o.stats, "print features compiled, buffers and device memory");
   sub->add_flag("--quiet", o.quiet, "no progress output");
   sub->add_option("--log", o.log, "json: one JSON record per pass on stdout")->check(CLI::IsMember({"json"}));
   sub->add_option("--checkpoint", o.checkpoint, "write the accumulation state to this file periodically");
-  sub->add_option("--checkpoint-every", o.checkpoint_every, "seconds between checkpoints (in an MPI run also between reductions to rank 0)");
+  sub->add_option("--checkpoint-every", o.checkpoint_every, "seconds between checkpoints (in an MPI run also between reductions to rank 0)")
+      ->check(finite_range(0.0, 1e7));
+  sub->add_flag("--confine-paths", o.confine_paths, "refuse mesh and texture files outside the scene's folder");
   sub->add_option("--resume", o.resume, "continue from a checkpoint");
 }
 

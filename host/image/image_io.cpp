@@ -3,10 +3,13 @@
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <stdexcept>
+
+#include "io/files.h"
 
 namespace quasar {
 
@@ -23,23 +26,21 @@ void ensure_parent_dir(const std::string& path) {
   }
 }
 
+// Into a temporary file of `set` (renamed when the caller commits the set), or
+// of a set of its own committed here.
 static void write_pixels(const std::string& path, const std::string& format, const ImageSpec& spec,
-                         TypeDesc type, const void* data) {
-  ensure_parent_dir(path);
-  std::string tmp = path + ".tmp";
+                         TypeDesc type, const void* data, OutputSet* set) {
+  OutputSet own;
+  OutputSet& files = set ? *set : own;
   auto out = ImageOutput::create(format);
   if (!out) throw std::runtime_error(path + ": cannot create a " + format + " writer: " + OIIO::geterror());
-  if (!out->open(tmp, spec) || !out->write_image(type, data) || !out->close()) {
-    std::string err = out->geterror();
-    std::remove(tmp.c_str());
-    throw std::runtime_error(path + ": writing failed: " + err);
-  }
-  std::error_code ec;
-  std::filesystem::rename(tmp, path, ec);
-  if (ec) throw std::runtime_error(path + ": cannot rename " + tmp + ": " + ec.message());
+  const std::string tmp = files.stage(path);
+  if (!out->open(tmp, spec) || !out->write_image(type, data) || !out->close())
+    throw std::runtime_error(path + ": writing failed: " + out->geterror());
+  if (!set) own.commit();
 }
 
-void write_exr(const std::string& path, int width, int height, const std::vector<ImageLayer>& layers) {
+void write_exr(const std::string& path, int width, int height, const std::vector<ImageLayer>& layers, OutputSet* set) {
   const int nch = 3 * (int)layers.size();
   ImageSpec spec(width, height, nch, TypeDesc::FLOAT);
   spec.channelnames.clear();
@@ -50,7 +51,16 @@ void write_exr(const std::string& path, int width, int height, const std::vector
   for (size_t p = 0; p < (size_t)width * height; ++p)
     for (size_t l = 0; l < layers.size(); ++l)
       for (int c = 0; c < 3; ++c) px[p * nch + l * 3 + c] = (*layers[l].rgb)[p * 3 + c];
-  write_pixels(path, "openexr", spec, TypeDesc::FLOAT, px.data());
+  write_pixels(path, "openexr", spec, TypeDesc::FLOAT, px.data(), set);
+}
+
+float srgb_to_linear(float c) {
+  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
+}
+
+bool is_srgb_encoded(bool floating_point, std::string color_space) {
+  for (char& c : color_space) c = char(std::tolower((unsigned char)c));
+  return !floating_point && color_space.find("linear") == std::string::npos;
 }
 
 static float srgb_encode(float x) {
@@ -58,14 +68,15 @@ static float srgb_encode(float x) {
   return x <= 0.0031308f ? 12.92f * x : 1.055f * std::pow(x, 1.0f / 2.4f) - 0.055f;
 }
 
-void write_png(const std::string& path, int width, int height, const std::vector<float>& rgb, float exposure) {
+void write_png(const std::string& path, int width, int height, const std::vector<float>& rgb, float exposure,
+               OutputSet* set) {
   std::vector<unsigned char> px(rgb.size());
   for (size_t i = 0; i < rgb.size(); ++i) {
     float v = std::isfinite(rgb[i]) ? rgb[i] * exposure : 0.0f;
     px[i] = (unsigned char)std::lround(srgb_encode(v) * 255.0f);
   }
   ImageSpec spec(width, height, 3, TypeDesc::UINT8);
-  write_pixels(path, "png", spec, TypeDesc::UINT8, px.data());
+  write_pixels(path, "png", spec, TypeDesc::UINT8, px.data(), set);
 }
 
 LoadedImage read_image(const std::string& path) {
@@ -77,6 +88,7 @@ LoadedImage read_image(const std::string& path) {
   img.height = spec.height;
   img.channels = spec.nchannels;
   img.channel_names = spec.channelnames;
+  img.srgb = is_srgb_encoded(spec.format.is_floating_point(), spec.get_string_attribute("oiio:ColorSpace"));
   img.pixels.resize((size_t)img.width * img.height * img.channels);
   if (!in->read_image(0, 0, 0, img.channels, TypeDesc::FLOAT, img.pixels.data()))
     throw std::runtime_error(path + ": cannot read pixels: " + in->geterror());

@@ -9,6 +9,7 @@
 #include <stdexcept>
 
 #include "image/image_io.h"
+#include "io/files.h"
 #include "kernels/shared/intersect.h"
 #include "kernels/shared/photon_nrm.h"
 
@@ -140,12 +141,13 @@ double IlluminanceMaps::mean_luminance_stderr(size_t i, Side side) const {
   return std::sqrt(var / n);
 }
 
-void IlluminanceMaps::write(const std::string& stem) const {
+void IlluminanceMaps::write(const std::string& stem, OutputSet* set) const {
+  OutputSet own;
+  OutputSet& files = set ? *set : own;
   for (size_t i = 0; i < sensors_.size(); ++i) {
     std::string base = stem + "." + (sensors_[i].name.empty() ? "sensor" + std::to_string(i) : sensors_[i].name);
     auto rs = rows(i);
-    ensure_parent_dir(base);
-    std::ofstream csv(base + ".illuminance.csv");
+    std::ofstream csv(files.stage(base + ".illuminance.csv"));
     if (!csv) throw std::runtime_error(base + ".illuminance.csv: cannot write");
     csv << "# irradiance per triangle, W/m^2, averaged over " << passes_ << " passes\n";
     csv << "triangle,area_m2,E_r,E_g,E_b,E_luminance,E_front_luminance,E_back_luminance\n";
@@ -159,8 +161,10 @@ void IlluminanceMaps::write(const std::string& stem) const {
     std::vector<float> strip(rs.size() * 3);
     for (size_t k = 0; k < rs.size(); ++k)
       for (int c = 0; c < 3; ++c) strip[k * 3 + c] = (float)rs[k].e[c];
-    if (!rs.empty()) write_exr(base + ".illuminance.exr", (int)rs.size(), 1, {{"", &strip}});
+    if (!csv.flush()) throw std::runtime_error(base + ".illuminance.csv: writing failed");
+    if (!rs.empty()) write_exr(base + ".illuminance.exr", (int)rs.size(), 1, {{"", &strip}}, &files);
   }
+  if (!set) own.commit();
 }
 
 }  // namespace quasar

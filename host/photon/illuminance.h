@@ -17,6 +17,8 @@
 
 namespace quasar {
 
+class OutputSet;  // io/files.h
+
 class IlluminanceMaps {
  public:
   IlluminanceMaps(const Scene& scene, const DeviceScene& dev);
@@ -54,8 +56,9 @@ class IlluminanceMaps {
   std::vector<double> sums() const;
   void set_sums(const std::vector<double>& sums);
 
-  // Writes STEM.<sensor>.illuminance.csv and .exr for every sensor.
-  void write(const std::string& stem) const;
+  // Writes STEM.<sensor>.illuminance.csv and .exr for every sensor, renamed
+  // into place by set->commit() when `set` is given (io/files.h).
+  void write(const std::string& stem, OutputSet* set = nullptr) const;
 
  private:
   const DeviceScene& dev_;

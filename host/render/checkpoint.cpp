@@ -1,16 +1,13 @@
 #include "render/checkpoint.h"
 
-#include <fcntl.h>
 #include <openssl/evp.h>
-#include <unistd.h>
 
-#include <cerrno>
 #include <cstdint>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 
-#include "image/image_io.h"
+#include "io/files.h"
 
 namespace quasar {
 namespace {
@@ -57,21 +54,6 @@ struct Reader {
     return v;
   }
 };
-
-void write_all(int fd, const std::string& bytes, const std::string& tmp) {
-  size_t done = 0;
-  while (done < bytes.size()) {
-    ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) throw CheckpointError(tmp + ": write failed: " + std::strerror(errno));
-    done += (size_t)n;
-  }
-}
-
-std::string dir_of(const std::string& path) {
-  auto slash = path.rfind('/');
-  return slash == std::string::npos ? "." : (slash == 0 ? "/" : path.substr(0, slash));
-}
 
 }  // namespace
 
@@ -122,29 +104,10 @@ void write_checkpoint(const std::string& path, const nlohmann::json& header, con
   out.append(reinterpret_cast<const char*>(film.sum.data()), film.sum.size() * sizeof(double));
   out += sha256(out.data(), out.size());
 
-  ensure_parent_dir(path);
-  const std::string tmp = path + ".tmp";
-  int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
-  if (fd < 0) throw CheckpointError(tmp + ": cannot create checkpoint: " + std::strerror(errno));
   try {
-    write_all(fd, out, tmp);
-    if (::fsync(fd) != 0) throw CheckpointError(tmp + ": fsync failed: " + std::strerror(errno));
-  } catch (...) {
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    throw;
-  }
-  ::close(fd);
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    int e = errno;
-    ::unlink(tmp.c_str());
-    throw CheckpointError(path + ": cannot rename " + tmp + " over it: " + std::strerror(e));
-  }
-  // The rename is durable once the folder is synced.
-  int dfd = ::open(dir_of(path).c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
-  if (dfd >= 0) {
-    ::fsync(dfd);
-    ::close(dfd);
+    write_file_atomically(path, out);
+  } catch (const std::runtime_error& e) {
+    throw CheckpointError(e.what());
   }
 }
 

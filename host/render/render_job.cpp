@@ -13,7 +13,9 @@
 #include "dist/comm.h"
 #include "dist/film_reduce.h"
 #include "image/image_io.h"
+#include "io/files.h"
 #include "render/checkpoint.h"
+#include "render/job_files.h"
 #include "render/render_log.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -32,11 +34,12 @@ std::string layers_path_for(const std::string& exr) {
   return png.substr(0, png.size() - 4) + ".layers.exr";
 }
 
-static void write_outputs(const RenderOptions& opt, const Film& film) {
+// Into `files`, renamed together by the caller (io/files.h).
+static void write_outputs(const RenderOptions& opt, const Film& film, OutputSet& files) {
   static const char* names[LAYER_COUNT] = {"", "emit", "direct", "E0", "Eqc", "Ed"};
   std::vector<float> beauty = film.layer(LAYER_BEAUTY);
-  write_exr(opt.out, film.width, film.height, {{"", &beauty}});
-  if (opt.png) write_png(png_path_for(opt.out), film.width, film.height, beauty);
+  write_exr(opt.out, film.width, film.height, {{"", &beauty}}, &files);
+  if (opt.png) write_png(png_path_for(opt.out), film.width, film.height, beauty, 1.0f, &files);
   if (opt.method == Method::Standard || opt.method == Method::QuasiSpecular) {
     std::vector<std::vector<float>> ls(LAYER_COUNT);
     std::vector<ImageLayer> layers;
@@ -44,7 +47,7 @@ static void write_outputs(const RenderOptions& opt, const Film& film) {
       ls[l] = film.layer(l);
       layers.push_back({names[l], &ls[l]});
     }
-    write_exr(opt.layers.empty() ? layers_path_for(opt.out) : opt.layers, film.width, film.height, layers);
+    write_exr(opt.layers.empty() ? layers_path_for(opt.out) : opt.layers, film.width, film.height, layers, &files);
   }
 }
 
@@ -81,14 +84,17 @@ struct Setup {
 };
 
 void set_up(const RenderOptions& opt, Setup& s) {
-  s.scene = std::make_unique<Scene>(load_scene(opt.scene));
+  if (Comm::root()) check_output_files(opt);  // rank 0 writes every file
+  SceneLimits limits;
+  limits.confine_paths = opt.confine_paths;
+  s.scene = std::make_unique<Scene>(load_scene(opt.scene, limits));
   // The film's resolution: the scene camera's unless --width/--height override it (as in Renderer).
   s.width = opt.width > 0 ? opt.width : s.scene->camera.width;
   s.height = opt.height > 0 ? opt.height : s.scene->camera.height;
-  // Checkpoint header and resume check before the (slow) kernel builds;
-  // only rank 0 reads and writes checkpoints.
-  if (Comm::root() && (!opt.checkpoint.empty() || !opt.resume.empty()))
-    s.header = checkpoint_header(opt, s.width, s.height);
+  check_film_fits(opt, s.width, s.height);
+  // Checkpoint header (also for a rescue checkpoint) and resume check before
+  // the (slow) kernel builds; only rank 0 reads and writes checkpoints.
+  if (Comm::root()) s.header = checkpoint_header(opt, s.width, s.height);
   if (Comm::root() && !opt.resume.empty()) {
     s.resumed = read_checkpoint(opt.resume);
     std::vector<std::string> diff = checkpoint_mismatches(s.resumed.header, s.header);
@@ -317,32 +323,39 @@ JobResult run_render_job(const RenderOptions& opt) {
                  1e3 * reduce_stats.wait_seconds / std::max<long long>(reduce_stats.reductions, 1));
   if (res.film.bad_samples > 0)
     std::fprintf(stderr, "warning: %lld non-finite samples were dropped (counted as zero)\n", res.film.bad_samples);
-  // Whatever stopped the loop, the passes done are kept: image, then checkpoint.
+  // Whatever stopped the loop, the passes done are kept: the checkpoint
+  // first (the work itself), then the images.
+  if (!o.checkpoint.empty() && res.film.passes > 0) {
+    save_checkpoint(res.film);
+    if (!o.quiet || failure)
+      std::fprintf(stderr, "checkpoint %s (pass %lld)\n", o.checkpoint.c_str(), (long long)res.film.passes);
+  }
   try {
     if (res.film.samples > 0) {
-      write_outputs(o, res.film);
-      if (const IlluminanceMaps* im = r.illuminance()) {
-        std::string stem = png_path_for(o.out);
-        stem = stem.substr(0, stem.size() - 4);
-        im->write(stem);
+      OutputSet files;
+      write_outputs(o, res.film, files);
+      const IlluminanceMaps* im = r.illuminance();
+      const std::string png = png_path_for(o.out), stem = png.substr(0, png.size() - 4);
+      if (im) im->write(stem, &files);
+      files.commit();
+      if (im)
         for (size_t i = 0; i < im->sensors().size(); ++i)
           std::fprintf(stderr, "illuminance map %s.%s.illuminance.csv: mean %.6g W/m^2\n", stem.c_str(),
                        im->sensors()[i].name.c_str(), im->mean_luminance(i));
-      }
       if (!o.quiet || failure)
         std::fprintf(stderr, "wrote %s (%lld spp in %.2f s)%s\n", o.out.c_str(), (long long)res.film.samples,
                      res.seconds, failure ? ", the image so far" : "");
     } else if (failure || res.interrupted) {
       std::fprintf(stderr, "no pass completed: no image written\n");
     }
-    if (!o.checkpoint.empty() && res.film.passes > 0) {
-      write_checkpoint(o.checkpoint, setup.header, res.film);
-      if (!o.quiet || failure)
-        std::fprintf(stderr, "checkpoint %s (pass %lld)\n", o.checkpoint.c_str(), (long long)res.film.passes);
-    }
   } catch (const std::exception& e) {
-    if (!failure) throw;
-    std::fprintf(stderr, "error: could not save the image so far: %s\n", e.what());
+    const std::string kept = write_rescue_checkpoint(o, setup.header, res.film);
+    const std::string where =
+        kept.empty() ? "no checkpoint could be written either: the render is lost"
+                     : "the render (" + std::to_string(res.film.samples) + " spp) is kept in checkpoint " + kept +
+                           "; the same command with --resume " + kept + " writes the image without rendering again";
+    if (!failure) throw std::runtime_error(std::string(e.what()) + "; " + where);
+    std::fprintf(stderr, "error: could not save the image so far: %s; %s\n", e.what(), where.c_str());
   }
   if (failure) std::rethrow_exception(failure);
   return res;

@@ -39,6 +39,7 @@ struct RenderOptions {
   double checkpoint_every = 30.0;
   std::string resume;           // continue from this checkpoint
   std::string layers;           // multilayer EXR path ("" = <out>.layers.exr for photon methods)
+  bool confine_paths = false;   // mesh and texture files only inside the scene's folder (SceneLimits)
 };
 
 }  // namespace quasar

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 
+#include "io/files.h"
 #include "scene/scene.h"
 
 namespace quasar {
@@ -25,11 +26,17 @@ std::string fmt_num(double x) {
   return buf;
 }
 
-std::string resolve_path(const SceneFileCtx& ctx, const std::string& relative) {
-  if (relative.empty() || relative[0] == '/' || ctx.base_dir.empty()) return relative;
-  std::string dir = ctx.base_dir;
-  if (dir.back() != '/') dir += '/';
-  return dir + relative;
+std::string resolve_scene_file(const JNode& node) {
+  const std::string name = node.string();
+  if (name.empty()) node.fail("empty file name");
+  const SceneFileCtx& ctx = node.ctx();
+  std::string path = name;
+  if (name[0] != '/' && !ctx.base_dir.empty())
+    path = ctx.base_dir + (ctx.base_dir.back() == '/' ? "" : "/") + name;
+  if (ctx.confine_paths && !path_is_inside(path, ctx.base_dir))
+    node.fail("\"" + name + "\" is outside the scene's folder (" + (ctx.base_dir.empty() ? "." : ctx.base_dir) +
+              "), refused under --confine-paths");
+  return path;
 }
 
 void JNode::fail(const std::string& message) const {

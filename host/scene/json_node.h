@@ -20,6 +20,7 @@ namespace quasar {
 struct SceneFileCtx {
   std::string file;      // the scene file, as named by the caller (messages)
   std::string base_dir;  // where relative paths in it start ("" = current directory)
+  bool confine_paths = false;  // SceneLimits::confine_paths
 };
 
 class JNode {
@@ -75,8 +76,11 @@ std::string json_pointer_token(const std::string& key);
 // Shortest form of a number for messages ("0.5", "1e+39").
 std::string fmt_num(double x);
 
-// A path from the scene file resolved against ctx.base_dir (absolute paths unchanged).
-std::string resolve_path(const SceneFileCtx& ctx, const std::string& relative);
+// The file named by the string `node` (a mesh or texture path) resolved
+// against ctx.base_dir (absolute paths unchanged). Fails at `node` when the
+// name is empty, or, with ctx.confine_paths, when the file (symbolic links
+// resolved) lies outside the scene's folder.
+std::string resolve_scene_file(const JNode& node);
 
 }  // namespace quasar
 

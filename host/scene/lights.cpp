@@ -4,6 +4,8 @@
 #include <cmath>
 #include <cstring>
 
+#include "scene/shapes.h"
+
 namespace quasar {
 namespace {
 
@@ -48,7 +50,7 @@ int add_area_light(Scene& scene, const TriMesh& mesh, const std::vector<uint32_t
     set3(e.e1, vsub(p1, p0));
     set3(e.e2, vsub(p2, p0));
     e.light = index;
-    e.area = 0.5f * vlen(vcross(vsub(p1, p0), vsub(p2, p0)));
+    e.area = float(triangle_geometry(p0, p1, p2).area);  // finite: add_object checked it
     total += e.area;
     cx += e.area * (p0.x + p1.x + p2.x) / 3.0;
     cy += e.area * (p0.y + p1.y + p2.y) / 3.0;

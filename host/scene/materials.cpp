@@ -18,9 +18,7 @@ void set3(float* dst, vec3 v) {
 }
 
 int add_texture(const JNode& node, Scene& scene, const SceneLimits& limits) {
-  std::string name = node.string();
-  if (name.empty()) node.fail("empty texture file name");
-  std::string path = resolve_path(node.ctx(), name);
+  const std::string path = resolve_scene_file(node);
   for (size_t i = 0; i < scene.textures.size(); ++i)
     if (scene.textures[i].path == path) return int(i);
   const size_t used = scene.texels.size() / 3;

@@ -2,7 +2,10 @@
 #include "scene/mesh_io.h"
 
 #include <cctype>
+#include <cerrno>
 #include <cfloat>
+#include <climits>
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
@@ -64,6 +67,31 @@ bool obj_tag_is(const std::string& line, const char* tag) {
   return line.compare(i, n, tag) == 0 && i + n < line.size() && (line[i + n] == ' ' || line[i + n] == '\t');
 }
 
+// tinyobjloader reads face indices ("v/vt/vn", 1-based, negative = relative)
+// into int without an overflow check, so an index that does not fit an int
+// is refused here, as the file has it (4294967297 would wrap to 1).
+void check_obj_face_indices(const std::string& l, const std::string& where) {
+  static const char* kinds[3] = {"vertex", "texture coordinate", "normal"};
+  size_t pos = l.find_first_not_of(" \t");
+  pos = l.find_first_of(" \t", pos);  // past the tag
+  while ((pos = l.find_first_not_of(" \t", pos)) != std::string::npos) {
+    const size_t end = std::min(l.find_first_of(" \t", pos), l.size());
+    int part = 0;
+    for (size_t b = pos; b < end && part < 3; ++part) {
+      const size_t e = std::min(l.find('/', b), end);
+      const std::string tok = l.substr(b, e - b);
+      char* stop = nullptr;
+      errno = 0;
+      const long long x = std::strtoll(tok.c_str(), &stop, 10);
+      if (!tok.empty() && stop != tok.c_str() && (errno == ERANGE || x > INT_MAX || x < -INT_MAX))
+        throw MeshFileError(where + ": " + kinds[part] + " index " + tok + " out of range (at most " +
+                            std::to_string(INT_MAX) + ")");
+      b = e + 1;
+    }
+    pos = end;
+  }
+}
+
 // Prepares OBJ text for tinyobjloader and checks its numbers first.
 //
 // tinyobjloader reads "nan" as 0 and says nothing, so the numbers of every
@@ -77,7 +105,7 @@ bool obj_tag_is(const std::string& line, const char* tag) {
 // input. The text returned has the same lines, each ended by "\n" (a dropped
 // line is left empty, so tinyobjloader's line numbers stay the file's).
 std::string prepare_obj_text(const std::string& text, const std::string& shown) {
-  size_t v = 0, vn = 0, vt = 0, line = 0;
+  size_t v = 0, vn = 0, vt = 0, f = 0, line = 0;
   std::string out;
   out.reserve(text.size() + 1);
   for (const std::string& l : obj_lines(text)) {
@@ -88,6 +116,10 @@ std::string prepare_obj_text(const std::string& text, const std::string& shown) 
     }
     out += l;
     out += '\n';
+    if (obj_tag_is(l, "f")) {
+      check_obj_face_indices(l, shown + ":" + std::to_string(line) + ": face " + std::to_string(++f) + " (1-based)");
+      continue;
+    }
     size_t need;
     const char* what;
     size_t number;

@@ -99,7 +99,14 @@ class SceneError : public std::runtime_error {
 struct SceneLimits {
   size_t max_triangles = size_t(1) << 24;  // visible + emitting triangles, all objects
   size_t max_texels = size_t(1) << 26;     // all image textures together, in pixels
+  // Mesh and texture files must lie inside the scene file's folder (symbolic
+  // links resolved): for render services given scenes they do not trust
+  // (`quasar render --confine-paths`).
+  bool confine_paths = false;
 };
+
+// The most pixels of an image: the scene's "resolution" and --width x --height.
+constexpr size_t kMaxImagePixels = size_t(1) << 26;
 
 Scene load_scene(const std::string& path, const SceneLimits& limits = {});
 Scene load_scene_from_string(const std::string& json_text, const std::string& virtual_path,

@@ -4,9 +4,12 @@
 // shape, transform, material, emission -> visible triangles and/or an area
 // light), the "lights" block, bounds, light selection, feature mask.
 #include <cctype>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <sstream>
 
 #include "scene/lights.h"
@@ -63,9 +66,63 @@ size_t token_start(const std::string& text, size_t byte) {
   return i;
 }
 
+// Finds the first key repeated in one object while nlohmann parses (it would
+// keep the last silently, and a typo'd override must never pass): a stack of
+// the open objects and arrays, each with the keys seen and its JSON pointer.
+class DuplicateKeyFinder {
+ public:
+  using json = nlohmann::json;
+  bool operator()(int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        open_.push_back({event == json::parse_event_t::object_start, child_path(), "", 0, {}});
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        open_.pop_back();
+        break;
+      case json::parse_event_t::key: {
+        Open& o = open_.back();
+        o.key = parsed.get<std::string>();
+        if (!o.keys.insert(o.key).second && message_.empty()) {
+          path_ = o.path.empty() ? "/" : o.path;
+          message_ = "duplicate key \"" + o.key + "\" (each key may appear once in an object)";
+        }
+        break;
+      }
+      case json::parse_event_t::value:
+        if (!open_.empty() && !open_.back().object) ++open_.back().count;
+        break;
+    }
+    return true;
+  }
+  const std::string& message() const { return message_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  struct Open {
+    bool object;
+    std::string path, key;  // key: the last key read (objects)
+    size_t count;           // elements so far (arrays)
+    std::set<std::string> keys;
+  };
+  // The pointer of a value starting now: its parent's plus its key or index.
+  std::string child_path() {
+    if (open_.empty()) return "";
+    Open& p = open_.back();
+    return p.path + "/" + (p.object ? json_pointer_token(p.key) : std::to_string(p.count++));
+  }
+  std::vector<Open> open_;
+  std::string message_, path_;
+};
+
 nlohmann::json parse_json(const std::string& text, const std::string& file) {
   try {
-    return nlohmann::json::parse(text);
+    DuplicateKeyFinder duplicates;
+    nlohmann::json j = nlohmann::json::parse(text, std::ref(duplicates));
+    if (!duplicates.message().empty()) throw SceneError(file, duplicates.path(), duplicates.message());
+    return j;
   } catch (const nlohmann::json::parse_error& e) {
     int line, column;
     line_column(text, token_start(text, e.byte), &line, &column);
@@ -107,7 +164,7 @@ CameraDesc parse_camera(const JNode& c) {
     r.array(2, 2);
     cam.width = r[0].integer(1, 16384);
     cam.height = r[1].integer(1, 16384);
-    if (size_t(cam.width) * size_t(cam.height) > (size_t(1) << 26)) r.fail("more than 2^26 pixels");
+    if (size_t(cam.width) * size_t(cam.height) > kMaxImagePixels) r.fail("more than 2^26 pixels");
   }
   return cam;
 }
@@ -178,12 +235,12 @@ void add_object(const JNode& o, size_t index, Scene& scene, const SceneLimits& l
   std::vector<vec3> ng(mesh.triangles());
   std::vector<float> area(mesh.triangles());
   for (size_t t = 0; t < mesh.triangles(); ++t) {
-    vec3 p0 = mesh.p[mesh.idx[3 * t]], p1 = mesh.p[mesh.idx[3 * t + 1]], p2 = mesh.p[mesh.idx[3 * t + 2]];
-    vec3 c = vcross(vsub(p1, p0), vsub(p2, p0));
-    float a = 0.5f * vlen(c);
-    if (!(a > 0.0f) || !std::isfinite(a) || !visfinite(p0) || !visfinite(p1) || !visfinite(p2)) continue;
-    ng[t] = vnormalize(c);
-    area[t] = a;
+    const TriangleGeometry g =
+        triangle_geometry(mesh.p[mesh.idx[3 * t]], mesh.p[mesh.idx[3 * t + 1]], mesh.p[mesh.idx[3 * t + 2]]);
+    if (!(g.area > 0.0)) continue;
+    if (g.area > double(FLT_MAX)) o.fail("triangle " + std::to_string(t) + ": area " + fmt_num(g.area) + " overflows a float");
+    ng[t] = g.normal;
+    area[t] = float(g.area);
     keep.push_back(uint32_t(t));
   }
   if (keep.empty())
@@ -295,7 +352,7 @@ SceneError::SceneError(const std::string& file, const std::string& json_path, co
 
 Scene load_scene_from_string(const std::string& json_text, const std::string& virtual_path,
                              const std::string& base_dir, const SceneLimits& limits) {
-  const SceneFileCtx ctx{virtual_path, base_dir};
+  const SceneFileCtx ctx{virtual_path, base_dir, limits.confine_paths};
   nlohmann::json root_json = parse_json(json_text, virtual_path);
   const JNode root(root_json, "", ctx);
   root.allow_keys({"description", "camera", "split", "materials", "objects", "lights", "render"});

@@ -46,8 +46,8 @@ TriMesh build_quad(const JNode& o) {
     vec3 v = o.at("v").vec(-kMaxCoord, kMaxCoord);
     m = quad_from(vsub(vsub(c, u), v), vsub(vadd(c, u), v), vadd(vadd(c, u), v), vadd(vsub(c, u), v));
   }
-  vec3 n = vadd(vcross(vsub(m.p[1], m.p[0]), vsub(m.p[2], m.p[0])), vcross(vsub(m.p[2], m.p[0]), vsub(m.p[3], m.p[0])));
-  if (!(vlen(n) > 0.0f)) o.fail("degenerate quad (zero area)");
+  if (!(triangle_geometry(m.p[0], m.p[1], m.p[2]).area + triangle_geometry(m.p[0], m.p[2], m.p[3]).area > 0.0))
+    o.fail("degenerate quad (zero area)");
   return m;
 }
 
@@ -158,10 +158,9 @@ TriMesh build_mesh(const JNode& o, size_t max_triangles) {
   if (o.has("vertices") || o.has("indices") || o.has("normals") || o.has("uvs"))
     o.fail("a mesh has either \"file\" or inline \"vertices\" and \"indices\"");
   JNode f = o.at("file");
-  std::string name = f.string();
-  if (name.empty()) f.fail("empty file name");
+  const std::string path = resolve_scene_file(f);
   try {
-    return load_mesh_file(resolve_path(o.ctx(), name), name, max_triangles);
+    return load_mesh_file(path, f.string(), max_triangles);
   } catch (const MeshFileError& e) {
     f.fail(e.what());
   }
@@ -214,6 +213,19 @@ Transform parse_transform(const JNode& object) {
     }
   xf.flips = s.x * s.y * s.z < 0.0f;
   return xf;
+}
+
+TriangleGeometry triangle_geometry(vec3 p0, vec3 p1, vec3 p2) {
+  TriangleGeometry g;
+  if (!visfinite(p0) || !visfinite(p1) || !visfinite(p2)) return g;
+  const double e1[3] = {double(p1.x) - p0.x, double(p1.y) - p0.y, double(p1.z) - p0.z};
+  const double e2[3] = {double(p2.x) - p0.x, double(p2.y) - p0.y, double(p2.z) - p0.z};
+  const double c[3] = {e1[1] * e2[2] - e1[2] * e2[1], e1[2] * e2[0] - e1[0] * e2[2], e1[0] * e2[1] - e1[1] * e2[0]};
+  const double len = std::sqrt(c[0] * c[0] + c[1] * c[1] + c[2] * c[2]);
+  if (!(len > 0.0) || !std::isfinite(len)) return g;
+  g.area = 0.5 * len;
+  g.normal = v3(float(c[0] / len), float(c[1] / len), float(c[2] / len));
+  return g;
 }
 
 void apply_transform(TriMesh& mesh, const Transform& xf) {

@@ -27,6 +27,16 @@ TriMesh build_shape(const JNode& object, size_t max_triangles);
 
 void apply_transform(TriMesh& mesh, const Transform& xf);
 
+// Area and unit geometric normal of the triangle (p0, p1, p2), in double: in
+// float the edge cross product overflows past edges of ~1e19 m and a float
+// normalisation loses large triangles (issue 14, item 4). The area is 0 for a
+// degenerate triangle or non-finite corners, and may exceed FLT_MAX.
+struct TriangleGeometry {
+  double area = 0.0;
+  vec3 normal = {0, 0, 0};
+};
+TriangleGeometry triangle_geometry(vec3 p0, vec3 p1, vec3 p2);
+
 // Finest icosphere subdivision level accepted (20 * 4^6 = 81920 triangles).
 constexpr int kMaxSphereSubdivisions = 6;
 

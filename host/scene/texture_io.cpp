@@ -1,23 +1,19 @@
 // texture_io.cpp: image textures through OpenImageIO (materials.h).
-#include <cctype>
 #include <cmath>
 #include <memory>
 #include <stdexcept>
 
 #include <OpenImageIO/imageio.h>
 
+#include "image/image_io.h"
+#include "io/files.h"
 #include "scene/materials.h"
 
 namespace quasar {
-namespace {
-
-float srgb_to_linear(float c) {
-  return c <= 0.04045f ? c / 12.92f : std::pow((c + 0.055f) / 1.055f, 2.4f);
-}
-
-}  // namespace
-
 ImageTexture load_image_texture(const std::string& path, size_t max_texels) {
+  // Before OpenImageIO opens it: /dev/zero would be read forever, a FIFO blocks.
+  const std::string problem = input_file_problem(path);
+  if (!problem.empty()) throw std::runtime_error("image \"" + path + "\" " + problem);
   auto in = OIIO::ImageInput::open(path);
   if (!in) {
     std::string e = OIIO::geterror();
@@ -34,10 +30,7 @@ ImageTexture load_image_texture(const std::string& path, size_t max_texels) {
     throw std::runtime_error("cannot read image \"" + path + "\": " + in->geterror());
   in->close();
 
-  const bool integer = !spec.format.is_floating_point();
-  std::string cs = spec.get_string_attribute("oiio:ColorSpace");
-  for (char& c : cs) c = char(std::tolower((unsigned char)c));
-  const bool srgb = integer && cs.find("linear") == std::string::npos;
+  const bool srgb = is_srgb_encoded(spec.format.is_floating_point(), spec.get_string_attribute("oiio:ColorSpace"));
 
   ImageTexture t;
   t.path = path;
