@@ -19,6 +19,8 @@
 #include <assimp/scene.h>
 #include <tiny_obj_loader.h>
 
+#include "io/files.h"
+
 namespace quasar {
 namespace {
 
@@ -34,6 +36,9 @@ std::string lower_ext(const std::string& path) {
 bool finite_float(double x) { return std::isfinite(x) && std::fabs(x) <= double(FLT_MAX); }
 
 std::string read_file(const std::string& path, const std::string& shown) {
+  // Before opening: a FIFO would block, /dev/zero would be read forever.
+  const std::string problem = input_file_problem(path);
+  if (!problem.empty()) throw MeshFileError(shown + ": " + problem);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw MeshFileError(shown + ": cannot open mesh file (looked for \"" + path + "\")");
   std::ostringstream ss;

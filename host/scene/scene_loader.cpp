@@ -12,6 +12,7 @@
 #include <set>
 #include <sstream>
 
+#include "io/files.h"
 #include "scene/lights.h"
 #include "scene/materials.h"
 #include "scene/media.h"
@@ -406,6 +407,8 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
 }
 
 Scene load_scene(const std::string& path, const SceneLimits& limits) {
+  const std::string problem = input_file_problem(path);
+  if (!problem.empty()) throw SceneError(path, "", "the scene " + problem);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path, "", "cannot open scene file");
   std::ostringstream ss;

@@ -161,7 +161,7 @@ TEST(SceneInputs, HugeTrianglesKeepTheirAreaAndNormal) {
   // A 1e10 m triangle (dropped as non-finite area in float) and a quad of
   // half-size 5e9 m.
   std::string text = scene_text(R"({"shape": "mesh", "vertices": [[0, 0, -1], [1e10, 0, -1], [0, 1e10, -1]],
-      "indices": [0, 1, 2], "material": "m"},
+      "indices": [[0, 1, 2]], "material": "m"},
       {"shape": "quad", "center": [0, 0, -2], "u": [5e9, 0, 0], "v": [0, 5e9, 0], "material": "m"})");
   Scene sc = load_scene(s.write("huge.json", text));
   ASSERT_EQ(sc.shade.size(), 2u + 1u + 2u);
