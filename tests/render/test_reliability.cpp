@@ -8,6 +8,8 @@
 // PNG before comparing it with an EXR.
 #include <gtest/gtest.h>
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -96,6 +98,7 @@ TEST(Reliability, UnwritableOutputIsRefusedAtStart) {
   Workdir w;
   std::ofstream(w / "file") << "a file, not a folder";
   fs::create_directories(w / "folder.exr");
+  ASSERT_EQ(::mkfifo((w / "fifo.exr").c_str(), 0644), 0);
   // {--out, words of the message}.
   const std::vector<std::pair<std::string, std::string>> cases = {
       {w / "sub/", "names a folder"},
@@ -103,7 +106,8 @@ TEST(Reliability, UnwritableOutputIsRefusedAtStart) {
       {w / "file/x.exr", w / "file" + " is a file, not a folder"},
       {"/proc/quasar_no_such/x.exr", "cannot create the folder"},
       {w / "x.png", "must name an .exr file, such as " + w / "x.exr"},
-      {"/dev/null", "exists and is not a regular file"},
+      // A FIFO of its own, not /dev/null: a regression would rename a file over it.
+      {w / "fifo.exr", "exists and is not a regular file"},
   };
   for (const auto& [out, words] : cases) {
     Proc p = run(w, render_args(w, out, {"--spp", "1"}));
@@ -130,12 +134,13 @@ TEST(Reliability, ImageWriteFailureAtTheEndKeepsTheWork) {
     SCOPED_TRACE(with_checkpoint ? "with --checkpoint" : "without --checkpoint");
     const std::string out_dir = w / (with_checkpoint ? "o1" : "o2");
     std::vector<std::string> args = {kQuasar};
-    std::vector<std::string> extra = {"--time", "3"};
+    std::vector<std::string> extra = {"--time", "5"};  // time to replace the folder after pass 1
     if (with_checkpoint) extra.insert(extra.end(), {"--checkpoint", w / "work.ckpt"});
     for (auto& a : render_args(w, out_dir + "/x.exr", extra)) args.push_back(a);
     if (std::getenv("QUASAR_TEST_DEVICE")) args.insert(args.end(), {"--device", std::getenv("QUASAR_TEST_DEVICE")});
     // A rescue checkpoint without --checkpoint goes to the temporary folder: this test's.
-    Child c = spawn(args, w / "out.txt", w / "err.txt", {"TMPDIR=" + w.dir.string()});
+    const std::string tag = with_checkpoint ? "1" : "2";  // own names: the last run's "pass 1" must not be read
+    Child c = spawn(args, w / ("out" + tag + ".txt"), w / ("err" + tag + ".txt"), {"TMPDIR=" + w.dir.string()});
     ASSERT_TRUE(wait_for_stderr(c, "pass 1 "));
     fs::remove_all(out_dir);
     std::ofstream(out_dir) << "now a file";
