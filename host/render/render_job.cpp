@@ -185,6 +185,8 @@ JobResult run_render_job(const RenderOptions& opt) {
     if (dist) std::fprintf(stderr, " (rank 0 of %d)", ranks);
     std::fprintf(stderr, "\n");
   }
+  if (root)
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning: %s: %s\n", opt.scene.c_str(), w.c_str());
   if (!opt.resume.empty() && !o.quiet)
     std::fprintf(stderr, "resuming %s at pass %lld (%lld spp)\n", opt.resume.c_str(), (long long)base_pass,
                  (long long)start_samples);

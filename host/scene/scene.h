@@ -74,6 +74,7 @@ struct Scene {
   float bounds_min[3], bounds_max[3];  // all triangles (emitters included) and point lights
   uint32_t features = 0;               // FEAT_* bits (kernels/shared/features.h)
   nlohmann::json render_defaults = nlohmann::json::object();  // the "render" block, as written
+  std::vector<std::string> warnings;   // found at load time, for the user (quasar render prints them)
 
   size_t triangle_count() const { return shade.size(); }
 };

@@ -3,6 +3,7 @@
 // The order: camera, the global "split" criterion, materials, objects (each:
 // shape, transform, material, emission -> visible triangles and/or an area
 // light), the "lights" block, bounds, light selection, feature mask.
+#include <algorithm>
 #include <cctype>
 #include <cfloat>
 #include <cmath>
@@ -302,6 +303,47 @@ void add_object(const JNode& o, size_t index, Scene& scene, const SceneLimits& l
   }
 }
 
+// The size of an object's visible triangles and the largest coordinate it reaches.
+struct ObjectExtent {
+  std::string path;
+  double size = 0.0, reach = 0.0;  // largest side of its bounding box; largest |coordinate|
+};
+
+ObjectExtent object_extent(const std::vector<float>& tri_pos, size_t first, const std::string& path) {
+  ObjectExtent e{path};
+  if (first >= tri_pos.size()) return e;  // an invisible emitter
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (size_t i = first; i < tri_pos.size(); ++i) {
+    lo[i % 3] = std::min(lo[i % 3], double(tri_pos[i]));
+    hi[i % 3] = std::max(hi[i % 3], double(tri_pos[i]));
+    e.reach = std::max(e.reach, std::fabs(double(tri_pos[i])));
+  }
+  e.size = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  return e;
+}
+
+// The kernels intersect and offset rays in float: hit points on a triangle
+// whose coordinates reach R are good to a few ulps of R (2^-23 R), and a ray
+// leaving one moves its origin by up to 256 ulps of the hit point. An object
+// smaller than 2^-16 R (128 ulps of R) beside such a triangle has its shadows
+// and contacts decided by rounding: a 1 m sphere on a ground quad of
+// half-size 1e7 m (issue 14, item 4). Said at load time, not rendered silently.
+void warn_about_float_precision(const std::vector<ObjectExtent>& extents, Scene& scene) {
+  const ObjectExtent* far = nullptr;
+  const ObjectExtent* small = nullptr;
+  for (const ObjectExtent& e : extents) {
+    if (e.size <= 0.0) continue;
+    if (!far || e.reach > far->reach) far = &e;
+    if (!small || e.size < small->size) small = &e;
+  }
+  if (!far || !small || small == far || !(small->size < std::ldexp(far->reach, -16))) return;
+  scene.warnings.push_back(small->path + " is " + fmt_num(small->size) + " across, but " + far->path +
+                           " reaches coordinate " + fmt_num(far->reach) + ", where float32 resolves about " +
+                           fmt_num(std::ldexp(far->reach, -23)) +
+                           ": where they meet, shadows and contacts may be decided by rounding (split the large "
+                           "object into smaller pieces near the small one)");
+}
+
 constexpr int kMaxRenderDepth = 32;
 
 // Nesting depth of a JSON value (a scalar is 0), without recursion.
@@ -374,7 +416,13 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
   JNode objects = root.at("objects");
   size_t n = objects.array(0, size_t(1) << 20);
   if (n == 0) objects.fail("empty scene: no objects");
-  for (size_t i = 0; i < n; ++i) add_object(objects[i], i, scene, limits);
+  std::vector<ObjectExtent> extents;
+  for (size_t i = 0; i < n; ++i) {
+    const size_t first = scene.tri_pos.size();
+    add_object(objects[i], i, scene, limits);
+    extents.push_back(object_extent(scene.tri_pos, first, objects[i].path()));
+  }
+  warn_about_float_precision(extents, scene);
   if (scene.shade.empty()) objects.fail("empty scene: no object is visible to rays");
 
   if (root.has("lights")) parse_lights(root.at("lights"), scene);

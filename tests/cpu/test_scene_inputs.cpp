@@ -170,3 +170,28 @@ TEST(SceneInputs, HugeTrianglesKeepTheirAreaAndNormal) {
   EXPECT_NEAR(t.n0[2], 1.0, 1e-6);
   for (size_t k = 3; k < 5; ++k) EXPECT_NEAR(sc.shade[k].area / 5e19, 1.0, 1e-6) << k;
 }
+
+// A ground quad of half-size 1e7 m under a 1 m sphere: float32 cannot place
+// the sphere's shadow on it (hit points on the quad are good to ~1 m): said at
+// load time. The same scene with a 1e2 m quad, and every shipped scene, says nothing.
+TEST(SceneInputs, SceneBeyondFloatPrecisionIsSaidAtLoadTime) {
+  Scratch s;
+  auto ground = [&](const char* half) {
+    return load_scene(s.write(std::string("ground") + half + ".json", R"({
+      "camera": {"position": [0, 3, -4], "look_at": [0, 0.5, 0]},
+      "materials": {"grey": {"diffuse": [0.5, 0.5, 0.5]}},
+      "objects": [{"shape": "quad", "center": [0, 0, 0], "u": [)" + std::string(half) + R"(, 0, 0], "v": [0, 0, )" + half + R"(], "material": "grey"},
+                  {"shape": "sphere", "center": [0, 1, 0], "radius": 1, "material": "grey"}],
+      "lights": [{"type": "point", "position": [0.5, 6, 0.3], "intensity": [20, 20, 20]}]})"));
+  };
+  Scene big = ground("1e7");
+  ASSERT_EQ(big.warnings.size(), 1u);
+  EXPECT_TRUE(contains(big.warnings[0], "/objects/1 is 2 across, but /objects/0 reaches coordinate 1e+07")) << big.warnings[0];
+  EXPECT_TRUE(contains(big.warnings[0], "float32 resolves about 1.192093")) << big.warnings[0];
+  EXPECT_TRUE(ground("1e2").warnings.empty());
+  for (const auto& f : fs::directory_iterator(std::string(QUASAR_SOURCE_DIR) + "/scenes"))
+    if (f.path().extension() == ".json") {
+      Scene sc = load_scene(f.path().string());
+      EXPECT_TRUE(sc.warnings.empty()) << f.path() << ": " << sc.warnings[0];
+    }
+}
