@@ -327,10 +327,16 @@ JobResult run_render_job(const RenderOptions& opt) {
     std::fprintf(stderr, "warning: %lld non-finite samples were dropped (counted as zero)\n", res.film.bad_samples);
   // Whatever stopped the loop, the passes done are kept: the checkpoint
   // first (the work itself), then the images.
+  std::exception_ptr checkpoint_failure;  // reported after the images, which come first
   if (!o.checkpoint.empty() && res.film.passes > 0) {
-    save_checkpoint(res.film);
-    if (!o.quiet || failure)
-      std::fprintf(stderr, "checkpoint %s (pass %lld)\n", o.checkpoint.c_str(), (long long)res.film.passes);
+    try {
+      write_checkpoint(o.checkpoint, setup.header, res.film);
+      if (!o.quiet || failure)
+        std::fprintf(stderr, "checkpoint %s (pass %lld)\n", o.checkpoint.c_str(), (long long)res.film.passes);
+    } catch (const CheckpointError& e) {
+      std::fprintf(stderr, "warning: %s\n", e.what());
+      checkpoint_failure = std::current_exception();
+    }
   }
   try {
     if (res.film.samples > 0) {
@@ -360,6 +366,7 @@ JobResult run_render_job(const RenderOptions& opt) {
     std::fprintf(stderr, "error: could not save the image so far: %s; %s\n", e.what(), where.c_str());
   }
   if (failure) std::rethrow_exception(failure);
+  if (checkpoint_failure) std::rethrow_exception(checkpoint_failure);
   return res;
 }
 
