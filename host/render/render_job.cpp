@@ -361,7 +361,8 @@ JobResult run_render_job(const RenderOptions& opt) {
     const std::string where =
         kept.empty() ? "no checkpoint could be written either: the render is lost"
                      : "the render (" + std::to_string(res.film.samples) + " spp) is kept in checkpoint " + kept +
-                           "; the same command with --resume " + kept + " writes the image without rendering again";
+                           "; the same command with --resume " + kept + " --spp " + std::to_string(res.film.samples) +
+                           " writes the image without rendering again";
     if (!failure) throw std::runtime_error(std::string(e.what()) + "; " + where);
     std::fprintf(stderr, "error: could not save the image so far: %s; %s\n", e.what(), where.c_str());
   }

@@ -148,7 +148,7 @@ TEST(Reliability, ImageWriteFailureAtTheEndKeepsTheWork) {
     std::string err = read_text(c.err_path);
     EXPECT_EQ(rc, 1) << err;
     std::smatch m;
-    ASSERT_TRUE(std::regex_search(err, m, std::regex("kept in checkpoint (\\S+); the same command with --resume")))
+    ASSERT_TRUE(std::regex_search(err, m, std::regex("kept in checkpoint (\\S+); the same command with --resume \\S+ --spp [0-9]+ writes")))
         << err;
     const std::string kept = m[1];
     if (with_checkpoint) EXPECT_EQ(kept, w / "work.ckpt");
