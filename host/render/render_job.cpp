@@ -13,9 +13,11 @@
 #include "dist/comm.h"
 #include "dist/film_reduce.h"
 #include "image/image_io.h"
+#include "io/files.h"
 #include "kernels/shared/path_depth.h"
 #include "render/checkpoint.h"
 #include "render/error_budget.h"
+#include "render/job_files.h"
 #include "render/render_log.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -36,15 +38,16 @@ std::string layers_path_for(const std::string& exr) {
 
 static bool uses_photon_maps(Method m) { return m == Method::Standard || m == Method::QuasiSpecular; }
 
-// The image, its PNG, and the layers file: for the photon methods the
+// The image, its PNG, and the layers file, into `files`, renamed together
+// by the caller (io/files.h). The layers: for the photon methods the
 // components (emit, direct, E0, Eqc, Ed: they sum to the image) and the
 // bias indicator (render/error_budget.h); for every method the variance of
 // the image's mean, and with a user max_depth the light it cut.
-static void write_outputs(const RenderOptions& opt, const Film& film) {
+static void write_outputs(const RenderOptions& opt, const Film& film, OutputSet& files) {
   static const char* names[LAYER_SUMMED] = {"", "emit", "direct", "E0", "Eqc", "Ed"};
   std::vector<float> beauty = film.layer(LAYER_BEAUTY);
-  write_exr(opt.out, film.width, film.height, {{"", &beauty}});
-  if (opt.png) write_png(png_path_for(opt.out), film.width, film.height, beauty);
+  write_exr(opt.out, film.width, film.height, {{"", &beauty}}, &files);
+  if (opt.png) write_png(png_path_for(opt.out), film.width, film.height, beauty, 1.0f, &files);
   const bool photons = uses_photon_maps(opt.method);
   std::vector<std::vector<float>> ls(LAYER_COUNT);
   std::vector<ImageLayer> layers;
@@ -62,7 +65,7 @@ static void write_outputs(const RenderOptions& opt, const Film& film) {
     ls[LAYER_CUT] = film.layer(LAYER_CUT);
     layers.push_back({"cut", &ls[LAYER_CUT]});
   }
-  write_exr(opt.layers.empty() ? layers_path_for(opt.out) : opt.layers, film.width, film.height, layers);
+  write_exr(opt.layers.empty() ? layers_path_for(opt.out) : opt.layers, film.width, film.height, layers, &files);
 }
 
 // The options with the scene's "render" block applied where the command
@@ -152,16 +155,19 @@ struct Setup {
 };
 
 void set_up(const RenderOptions& opt_in, Setup& s) {
-  s.scene = std::make_unique<Scene>(load_scene(opt_in.scene));
+  if (Comm::root()) check_output_files(opt_in);  // rank 0 writes every file
+  SceneLimits limits;
+  limits.confine_paths = opt_in.confine_paths;
+  s.scene = std::make_unique<Scene>(load_scene(opt_in.scene, limits));
   s.opt = resolve_options(opt_in, *s.scene);
   const RenderOptions& opt = s.opt;
   // The film's resolution: the scene camera's unless --width/--height override it (as in Renderer).
   s.width = opt.width > 0 ? opt.width : s.scene->camera.width;
   s.height = opt.height > 0 ? opt.height : s.scene->camera.height;
-  // Checkpoint header and resume check before the (slow) kernel builds;
-  // only rank 0 reads and writes checkpoints.
-  if (Comm::root() && (!opt.checkpoint.empty() || !opt.resume.empty()))
-    s.header = checkpoint_header(opt, s.width, s.height);
+  check_film_fits(opt, s.width, s.height);
+  // Checkpoint header (also for a rescue checkpoint) and resume check before
+  // the (slow) kernel builds; only rank 0 reads and writes checkpoints.
+  if (Comm::root()) s.header = checkpoint_header(opt, s.width, s.height);
   if (Comm::root() && !opt.resume.empty()) {
     s.resumed = read_checkpoint(opt.resume);
     std::vector<std::string> diff = checkpoint_mismatches(s.resumed.header, s.header);
@@ -255,6 +261,8 @@ JobResult run_render_job(const RenderOptions& opt) {
     if (dist) std::fprintf(stderr, " (rank 0 of %d)", ranks);
     std::fprintf(stderr, "\n");
   }
+  if (root)
+    for (const std::string& w : scene.warnings) std::fprintf(stderr, "warning: %s: %s\n", opt.scene.c_str(), w.c_str());
   if (!opt.resume.empty() && !o.quiet)
     std::fprintf(stderr, "resuming %s at pass %lld (%lld spp)\n", opt.resume.c_str(), (long long)base_pass,
                  (long long)start_samples);
@@ -414,18 +422,31 @@ JobResult run_render_job(const RenderOptions& opt) {
                  1e3 * reduce_stats.wait_seconds / std::max<long long>(reduce_stats.reductions, 1));
   if (res.film.bad_samples > 0)
     std::fprintf(stderr, "warning: %lld non-finite samples were dropped (counted as zero)\n", res.film.bad_samples);
-  // Whatever stopped the loop, the passes done are kept: image, then checkpoint.
+  // Whatever stopped the loop, the passes done are kept: the checkpoint
+  // first (the work itself), then the images.
+  std::exception_ptr checkpoint_failure;  // reported after the images, which come first
+  if (!o.checkpoint.empty() && res.film.passes > 0) {
+    try {
+      write_checkpoint(o.checkpoint, setup.header, res.film);
+      if (!o.quiet || failure)
+        std::fprintf(stderr, "checkpoint %s (pass %lld)\n", o.checkpoint.c_str(), (long long)res.film.passes);
+    } catch (const CheckpointError& e) {
+      std::fprintf(stderr, "warning: %s\n", e.what());
+      checkpoint_failure = std::current_exception();
+    }
+  }
   try {
     if (res.film.samples > 0) {
-      write_outputs(o, res.film);
-      if (const IlluminanceMaps* im = r.illuminance()) {
-        std::string stem = png_path_for(o.out);
-        stem = stem.substr(0, stem.size() - 4);
-        im->write(stem);
+      OutputSet files;
+      write_outputs(o, res.film, files);
+      const IlluminanceMaps* im = r.illuminance();
+      const std::string png = png_path_for(o.out), stem = png.substr(0, png.size() - 4);
+      if (im) im->write(stem, &files);
+      files.commit();
+      if (im)
         for (size_t i = 0; i < im->sensors().size(); ++i)
           std::fprintf(stderr, "illuminance map %s.%s.illuminance.csv: mean %.6g W/m^2\n", stem.c_str(),
                        im->sensors()[i].name.c_str(), im->mean_luminance(i));
-      }
       if (!o.quiet || failure)
         std::fprintf(stderr, "wrote %s (%lld spp in %.2f s)%s\n", o.out.c_str(), (long long)res.film.samples,
                      res.seconds, failure ? ", the image so far" : "");
@@ -436,16 +457,18 @@ JobResult run_render_job(const RenderOptions& opt) {
     if (o.target_error > 0 && !o.quiet)
       std::fprintf(stderr, "target error %.3g %s\n", o.target_error,
                    reached_target ? "reached" : "not reached within the budget");
-    if (!o.checkpoint.empty() && res.film.passes > 0) {
-      write_checkpoint(o.checkpoint, setup.header, res.film);
-      if (!o.quiet || failure)
-        std::fprintf(stderr, "checkpoint %s (pass %lld)\n", o.checkpoint.c_str(), (long long)res.film.passes);
-    }
   } catch (const std::exception& e) {
-    if (!failure) throw;
-    std::fprintf(stderr, "error: could not save the image so far: %s\n", e.what());
+    const std::string kept = write_rescue_checkpoint(o, setup.header, res.film);
+    const std::string where =
+        kept.empty() ? "no checkpoint could be written either: the render is lost"
+                     : "the render (" + std::to_string(res.film.samples) + " spp) is kept in checkpoint " + kept +
+                           "; the same command with --resume " + kept + " --spp " + std::to_string(res.film.samples) +
+                           " writes the image without rendering again";
+    if (!failure) throw std::runtime_error(std::string(e.what()) + "; " + where);
+    std::fprintf(stderr, "error: could not save the image so far: %s; %s\n", e.what(), where.c_str());
   }
   if (failure) std::rethrow_exception(failure);
+  if (checkpoint_failure) std::rethrow_exception(checkpoint_failure);
   return res;
 }
 

@@ -3,12 +3,17 @@
 // The order: camera, the global "split" criterion, materials, objects (each:
 // shape, transform, material, emission -> visible triangles and/or an area
 // light), the "lights" block, bounds, light selection, feature mask.
+#include <algorithm>
 #include <cctype>
+#include <cfloat>
 #include <cmath>
 #include <cstring>
 #include <fstream>
+#include <functional>
+#include <set>
 #include <sstream>
 
+#include "io/files.h"
 #include "kernels/shared/path_depth.h"
 #include "scene/lights.h"
 #include "scene/materials.h"
@@ -64,9 +69,63 @@ size_t token_start(const std::string& text, size_t byte) {
   return i;
 }
 
+// Finds the first key repeated in one object while nlohmann parses (it would
+// keep the last silently, and a typo'd override must never pass): a stack of
+// the open objects and arrays, each with the keys seen and its JSON pointer.
+class DuplicateKeyFinder {
+ public:
+  using json = nlohmann::json;
+  bool operator()(int, json::parse_event_t event, json& parsed) {
+    switch (event) {
+      case json::parse_event_t::object_start:
+      case json::parse_event_t::array_start:
+        open_.push_back({event == json::parse_event_t::object_start, child_path(), "", 0, {}});
+        break;
+      case json::parse_event_t::object_end:
+      case json::parse_event_t::array_end:
+        open_.pop_back();
+        break;
+      case json::parse_event_t::key: {
+        Open& o = open_.back();
+        o.key = parsed.get<std::string>();
+        if (!o.keys.insert(o.key).second && message_.empty()) {
+          path_ = o.path.empty() ? "/" : o.path;
+          message_ = "duplicate key \"" + o.key + "\" (each key may appear once in an object)";
+        }
+        break;
+      }
+      case json::parse_event_t::value:
+        if (!open_.empty() && !open_.back().object) ++open_.back().count;
+        break;
+    }
+    return true;
+  }
+  const std::string& message() const { return message_; }
+  const std::string& path() const { return path_; }
+
+ private:
+  struct Open {
+    bool object;
+    std::string path, key;  // key: the last key read (objects)
+    size_t count;           // elements so far (arrays)
+    std::set<std::string> keys;
+  };
+  // The pointer of a value starting now: its parent's plus its key or index.
+  std::string child_path() {
+    if (open_.empty()) return "";
+    Open& p = open_.back();
+    return p.path + "/" + (p.object ? json_pointer_token(p.key) : std::to_string(p.count++));
+  }
+  std::vector<Open> open_;
+  std::string message_, path_;
+};
+
 nlohmann::json parse_json(const std::string& text, const std::string& file) {
   try {
-    return nlohmann::json::parse(text);
+    DuplicateKeyFinder duplicates;
+    nlohmann::json j = nlohmann::json::parse(text, std::ref(duplicates));
+    if (!duplicates.message().empty()) throw SceneError(file, duplicates.path(), duplicates.message());
+    return j;
   } catch (const nlohmann::json::parse_error& e) {
     int line, column;
     line_column(text, token_start(text, e.byte), &line, &column);
@@ -108,7 +167,7 @@ CameraDesc parse_camera(const JNode& c) {
     r.array(2, 2);
     cam.width = r[0].integer(1, 16384);
     cam.height = r[1].integer(1, 16384);
-    if (size_t(cam.width) * size_t(cam.height) > (size_t(1) << 26)) r.fail("more than 2^26 pixels");
+    if (size_t(cam.width) * size_t(cam.height) > kMaxImagePixels) r.fail("more than 2^26 pixels");
   }
   return cam;
 }
@@ -179,12 +238,12 @@ void add_object(const JNode& o, size_t index, Scene& scene, const SceneLimits& l
   std::vector<vec3> ng(mesh.triangles());
   std::vector<float> area(mesh.triangles());
   for (size_t t = 0; t < mesh.triangles(); ++t) {
-    vec3 p0 = mesh.p[mesh.idx[3 * t]], p1 = mesh.p[mesh.idx[3 * t + 1]], p2 = mesh.p[mesh.idx[3 * t + 2]];
-    vec3 c = vcross(vsub(p1, p0), vsub(p2, p0));
-    float a = 0.5f * vlen(c);
-    if (!(a > 0.0f) || !std::isfinite(a) || !visfinite(p0) || !visfinite(p1) || !visfinite(p2)) continue;
-    ng[t] = vnormalize(c);
-    area[t] = a;
+    const TriangleGeometry g =
+        triangle_geometry(mesh.p[mesh.idx[3 * t]], mesh.p[mesh.idx[3 * t + 1]], mesh.p[mesh.idx[3 * t + 2]]);
+    if (!(g.area > 0.0)) continue;
+    if (g.area > double(FLT_MAX)) o.fail("triangle " + std::to_string(t) + ": area " + fmt_num(g.area) + " overflows a float");
+    ng[t] = g.normal;
+    area[t] = float(g.area);
     keep.push_back(uint32_t(t));
   }
   if (keep.empty())
@@ -245,6 +304,47 @@ void add_object(const JNode& o, size_t index, Scene& scene, const SceneLimits& l
   }
 }
 
+// The size of an object's visible triangles and the largest coordinate it reaches.
+struct ObjectExtent {
+  std::string path;
+  double size = 0.0, reach = 0.0;  // largest side of its bounding box; largest |coordinate|
+};
+
+ObjectExtent object_extent(const std::vector<float>& tri_pos, size_t first, const std::string& path) {
+  ObjectExtent e{path};
+  if (first >= tri_pos.size()) return e;  // an invisible emitter
+  double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
+  for (size_t i = first; i < tri_pos.size(); ++i) {
+    lo[i % 3] = std::min(lo[i % 3], double(tri_pos[i]));
+    hi[i % 3] = std::max(hi[i % 3], double(tri_pos[i]));
+    e.reach = std::max(e.reach, std::fabs(double(tri_pos[i])));
+  }
+  e.size = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
+  return e;
+}
+
+// The kernels intersect and offset rays in float: hit points on a triangle
+// whose coordinates reach R are good to a few ulps of R (2^-23 R), and a ray
+// leaving one moves its origin by up to 256 ulps of the hit point. An object
+// smaller than 2^-16 R (128 ulps of R) beside such a triangle has its shadows
+// and contacts decided by rounding: a 1 m sphere on a ground quad of
+// half-size 1e7 m (issue 14, item 4). Said at load time, not rendered silently.
+void warn_about_float_precision(const std::vector<ObjectExtent>& extents, Scene& scene) {
+  const ObjectExtent* far = nullptr;
+  const ObjectExtent* small = nullptr;
+  for (const ObjectExtent& e : extents) {
+    if (e.size <= 0.0) continue;
+    if (!far || e.reach > far->reach) far = &e;
+    if (!small || e.size < small->size) small = &e;
+  }
+  if (!far || !small || small == far || !(small->size < std::ldexp(far->reach, -16))) return;
+  scene.warnings.push_back(small->path + " is " + fmt_num(small->size) + " across, but " + far->path +
+                           " reaches coordinate " + fmt_num(far->reach) + ", where float32 resolves about " +
+                           fmt_num(std::ldexp(far->reach, -23)) +
+                           ": where they meet, shadows and contacts may be decided by rounding (split the large "
+                           "object into smaller pieces near the small one)");
+}
+
 constexpr int kMaxRenderDepth = 32;
 
 // Nesting depth of a JSON value (a scalar is 0), without recursion.
@@ -296,7 +396,7 @@ SceneError::SceneError(const std::string& file, const std::string& json_path, co
 
 Scene load_scene_from_string(const std::string& json_text, const std::string& virtual_path,
                              const std::string& base_dir, const SceneLimits& limits) {
-  const SceneFileCtx ctx{virtual_path, base_dir};
+  const SceneFileCtx ctx{virtual_path, base_dir, limits.confine_paths};
   nlohmann::json root_json = parse_json(json_text, virtual_path);
   const JNode root(root_json, "", ctx);
   root.allow_keys({"description", "camera", "split", "materials", "objects", "lights", "render"});
@@ -317,7 +417,13 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
   JNode objects = root.at("objects");
   size_t n = objects.array(0, size_t(1) << 20);
   if (n == 0) objects.fail("empty scene: no objects");
-  for (size_t i = 0; i < n; ++i) add_object(objects[i], i, scene, limits);
+  std::vector<ObjectExtent> extents;
+  for (size_t i = 0; i < n; ++i) {
+    const size_t first = scene.tri_pos.size();
+    add_object(objects[i], i, scene, limits);
+    extents.push_back(object_extent(scene.tri_pos, first, objects[i].path()));
+  }
+  warn_about_float_precision(extents, scene);
   if (scene.shade.empty()) objects.fail("empty scene: no object is visible to rays");
 
   if (root.has("lights")) parse_lights(root.at("lights"), scene);
@@ -355,6 +461,8 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
 }
 
 Scene load_scene(const std::string& path, const SceneLimits& limits) {
+  const std::string problem = input_file_problem(path);
+  if (!problem.empty()) throw SceneError(path, "", "the scene " + problem);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path, "", "cannot open scene file");
   std::ostringstream ss;
