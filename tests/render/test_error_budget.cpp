@@ -25,6 +25,7 @@
 
 #include "image/compare.h"
 #include "render/error_budget.h"
+#include "plate_scene.h"
 #include "render_harness.h"
 #include "tests/subprocess.h"
 
@@ -32,26 +33,15 @@ namespace quasar::test {
 
 namespace {
 
-// scenes/plate_hg.json with its small lamp replaced by a 0.2 m panel facing
-// down 0.12 m above the plate: the same long paths in the plate (albedo 1,
-// inside a dielectric), a tenth of the noise.
+// scenes/plate_hg.json (plate_scene.h) with its small lamp replaced by a
+// 0.2 m panel facing down 0.12 m above the plate: the same long paths in the
+// plate (albedo 1, inside a dielectric), a tenth of the noise.
 Scene panel_plate() {
-  const char* json = R"({
-    "camera": {"position": [0, 0.16, -0.2], "look_at": [0, 0, 0.01], "fov": 35, "resolution": [48, 32]},
-    "materials": {
-      "paper": {"diffuse": {"checker": {"a": [0.8, 0.8, 0.8], "b": [0.08, 0.08, 0.08], "size": 0.01}}},
-      "plate": {"dielectric": {"ior": 1.5}},
-      "lamp": {}
-    },
-    "objects": [
-      {"shape": "quad", "center": [0, 0, 0], "u": [0.15, 0, 0], "v": [0, 0, -0.15], "material": "paper"},
-      {"shape": "box", "min": [-0.04, 0.0001, -0.04], "max": [0.04, 0.0031, 0.04], "material": "plate",
-       "medium": {"sigma_s": [7500, 7500, 7500], "sigma_a": [0, 0, 0], "g": 0.9, "phase": "quasi_specular"}},
-      {"shape": "quad", "center": [0, 0.12, 0], "u": [0.1, 0, 0], "v": [0, 0, 0.1], "material": "lamp",
-       "emission": {"radiance": [1, 1, 1]}}
-    ]
-  })";
-  return load_scene_from_string(json, "panel_plate.json", ".");
+  return plate_test_scene(
+      R"({"position": [0, 0.16, -0.2], "look_at": [0, 0, 0.01], "fov": 35, "resolution": [48, 32]})",
+      R"({"shape": "quad", "center": [0, 0.12, 0], "u": [0.1, 0, 0], "v": [0, 0, 0.1], "material": "lamp",
+          "emission": {"radiance": [1, 1, 1]}})",
+      "panel_plate.json");
 }
 
 // Mean over the window [x0, x1) x [y0, y1) of one pass image (all channels).

@@ -2,6 +2,7 @@
 // medium furnace.
 #include <cmath>
 
+#include "plate_scene.h"
 #include "render_harness.h"
 
 namespace quasar::test {
@@ -215,29 +216,14 @@ namespace quasar::test {
 
 namespace {
 
-// The plate of figure 2 (scenes/plate_hg.json: 3 mm of dense HG medium,
-// sigma_s 7.5 /mm, g 0.9, behind a dielectric boundary of IOR 1.5, on a
-// checkerboard), seen from closer so the plate fills most of a small image,
-// and with a larger lamp: the path tracer cannot do next-event estimation
-// through the dielectric, so only paths that leave the plate and hit the
-// lamp count, and a larger lamp makes the reference affordable in a test.
+// The plate of figure 2 (plate_scene.h), seen from closer so the plate fills
+// most of a small image, with a larger lamp than the scene's.
 Scene plate_scene() {
-  const char* json = R"({
-    "camera": {"position": [0, 0.09, -0.07], "look_at": [0, 0, 0.005], "fov": 40, "resolution": [24, 16]},
-    "materials": {
-      "paper": {"diffuse": {"checker": {"a": [0.8, 0.8, 0.8], "b": [0.08, 0.08, 0.08], "size": 0.01}}},
-      "plate": {"dielectric": {"ior": 1.5}},
-      "lamp": {}
-    },
-    "objects": [
-      {"shape": "quad", "center": [0, 0, 0], "u": [0.15, 0, 0], "v": [0, 0, -0.15], "material": "paper"},
-      {"shape": "box", "min": [-0.04, 0.0001, -0.04], "max": [0.04, 0.0031, 0.04], "material": "plate",
-       "medium": {"sigma_s": [7500, 7500, 7500], "sigma_a": [0, 0, 0], "g": 0.9, "phase": "quasi_specular"}},
-      {"shape": "sphere", "center": [0.03, 0.12, 0.05], "radius": 0.06, "subdivisions": 3, "material": "lamp",
-       "emission": {"radiance": [2, 2, 2]}}
-    ]
-  })";
-  return load_scene_from_string(json, "plate_small.json", ".");
+  return plate_test_scene(
+      R"({"position": [0, 0.09, -0.07], "look_at": [0, 0, 0.005], "fov": 40, "resolution": [24, 16]})",
+      R"({"shape": "sphere", "center": [0.03, 0.12, 0.05], "radius": 0.06, "subdivisions": 3, "material": "lamp",
+          "emission": {"radiance": [2, 2, 2]}})",
+      "plate_small.json");
 }
 
 const PassSet& plate_reference() {
