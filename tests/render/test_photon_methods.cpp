@@ -124,8 +124,10 @@ TEST(StandardMethod, RadiusShrinksByDefaultUnlessFixed) {
   const double r0 = by_default.radius_for_pass(0);
   EXPECT_GT(r0, 0.0);
   EXPECT_LT(by_default.radius_for_pass(100), 0.6 * r0) << "the default radius should shrink";
-  // r_i^2 = r_0^2 prod (j + alpha) / (j + 1) -> 0: the estimate is consistent.
-  EXPECT_LT(by_default.radius_for_pass(100000), 0.1 * r0);
+  // r_n^2 = r_0^2 prod_{j<=n} (j + alpha) / (j + 1) ~ r_0^2 n^(alpha - 1) / Gamma(1 + alpha)
+  // -> 0: the estimate is consistent (alpha 0.7: r_n / r_0 = 0.187 at n = 1e5).
+  const double n = 1e5, want = std::pow(n, (kDefaultAlpha - 1.0) / 2.0) / std::sqrt(std::tgamma(1.0 + kDefaultAlpha));
+  EXPECT_NEAR(by_default.radius_for_pass((long long)n) / r0, want, 0.01 * want);
   RenderOptions fixed = o;
   fixed.radius = 0.01;
   Renderer f(scene, test_context(), fixed);
