@@ -1,7 +1,8 @@
 /* medium.h: homogeneous participating media (method.md section 5), the part
  * every integrator shares: free-flight sampling, transmittance, crossing a
  * medium boundary, and shadow rays through index-matched boundaries.
- * Included only under #if QF_MEDIA.
+ * Compiled in every program; the walk (path_walk.h) calls it only under
+ * #if QF_MEDIA, so a scene without media never reaches it.
  *
  * Medium tracking. A ray is in medium `med` (a Medium index) or in vacuum
  * (-1). Media do not nest or touch (the loader rejects it), so the outside of

@@ -27,9 +27,7 @@
 #include "photon_tracer.h"
 #include "camera_rules.h"
 #include "kdtree.h"
-#if QF_MEDIA
 #include "volume_gather.h"
-#endif
 
 typedef struct {
   vec3 v[LAYER_COUNT];
@@ -113,7 +111,6 @@ QFN void gather_photons(const SceneView* s, QG const Photon* ph, const SurfaceHi
     out->v[LAYER_BIAS] = vadd(out->v[LAYER_BIAS], vmul(T, vsub(vadd(vadd(acc[0], acc[1]), acc[2]), acc_half)));
 }
 
-#if QF_MEDIA
 /* After a surface event that sends the path along `d` into medium `med`
  * (or vacuum, -1): the surface's plane, its normal turned away from d, is the
  * boundary the next volume gathers are corrected against (volume_gather.h). */
@@ -122,179 +119,132 @@ QFN void camera_plane_after(const SurfaceHit* sh, vec3 d, int med, int* has_plan
   *plane_p = sh->p;
   *plane_n = vdot(sh->ng, d) > 0.0f ? vneg(sh->ng) : sh->ng;
 }
-#endif
+
+/* The camera rules at a volume event of the walk (method.md section 5): the
+ * phase function is all Fd or all Fs; E0 by next-event estimation (unless
+ * photons carry direct light) and the volume photons of each tag the rule
+ * selects. T: the path's throughput before the event's free-flight weight. */
+QFN void camera_volume_vertex(const SceneView* s, QG const Photon* ph, const PathVertex* v, vec3 T, int med,
+                              VertexRule rule, int is_fs, int has_plane, vec3 plane_p, vec3 plane_n, Rng* rng,
+                              Layers* dst) {
+  QC const RenderParams* p = s->p;
+  QG const Medium* m = &s->media[med];
+  vec3 x = v->p, wo = vneg(v->d);
+  /* The phase function is all Fd (bit 1) or all Fs (bit 2). */
+  int fd = is_fs ? 0 : 1, fs = is_fs ? 2 : 0;
+  int take[3];
+  take[TAG_E0] = rule_parts(rule.e0, fd, fs) != 0;
+  take[TAG_EQC] = rule_parts(rule.eqc, fd, fs) != 0;
+  take[TAG_ED] = rule_parts(rule.ed, fd, fs) != 0;
+  vec3 Tv = vmul(T, v->ff.tr_pdf); /* for the photon estimate, which holds sigma_s */
+  if (take[TAG_E0] && !(p->flags & PARAM_PHOTON_DIRECT))
+    dst->v[LAYER_DIRECT] =
+        vadd(dst->v[LAYER_DIRECT], vmul(vmul(T, v->ff.weight), nee_volume(s, x, v->d, med, 0, rng)));
+  vec3 acc[3], acc_h[3]; /* acc_h: the same gathers at radius r / 2 */
+  if (p->tag_start[0] < 0) {
+    volume_gather2(ph, p->photon_count, x, wo, m->g, p->radius, take, acc, acc_h); /* one tree, all tags */
+  } else {
+    for (int tag = 0; tag < 3; ++tag) {
+      acc[tag] = acc_h[tag] = v3s(0.0f);
+      if (!take[tag]) continue;
+      int only[3];
+      only[0] = tag == 0;
+      only[1] = tag == 1;
+      only[2] = tag == 2;
+      vec3 one[3], one_half[3];
+      volume_gather2(ph + p->tag_start[tag], p->tag_start[tag + 1] - p->tag_start[tag], x, wo, m->g, p->radius,
+                     only, one, one_half);
+      acc[tag] = one[tag];
+      acc_h[tag] = one_half[tag];
+    }
+  }
+  vec3 Tv_half = Tv;
+  if (has_plane) {
+    float h = vdot(vsub(plane_p, x), plane_n);
+    Tv = vscale(Tv, 1.0f / volume_ball_inside_fraction(h, p->radius));
+    Tv_half = vscale(Tv_half, 1.0f / volume_ball_inside_fraction(h, 0.5f * p->radius));
+  }
+  dst->v[LAYER_E0] = vadd(dst->v[LAYER_E0], vmul(Tv, acc[TAG_E0]));
+  dst->v[LAYER_EQC] = vadd(dst->v[LAYER_EQC], vmul(Tv, acc[TAG_EQC]));
+  dst->v[LAYER_ED] = vadd(dst->v[LAYER_ED], vmul(Tv, acc[TAG_ED]));
+  dst->v[LAYER_BIAS] = vadd(dst->v[LAYER_BIAS], vsub(vmul(Tv, vadd(vadd(acc[0], acc[1]), acc[2])),
+                                                     vmul(Tv_half, vadd(vadd(acc_h[0], acc_h[1]), acc_h[2]))));
+}
 
 /* One camera path of the photon methods; adds its layers into *out. Light
  * the path finds after a user max_depth cut it (path_depth.h) goes to
- * out->v[LAYER_CUT] instead. Returns 1 if the path reached the safety bound. */
+ * out->v[LAYER_CUT] instead. Returns 1 if the path reached the safety bound.
+ * The walk (path_walk.h) brings the path from event to event; here are the
+ * camera rules (camera_rules.h), the gathers, and the diffuse counter nd:
+ * an Fd scattering spends one unit of BDD and the path ends past BDD. */
 QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, vec3 d, Rng* rng, Layers* out) {
   QC const RenderParams* p = s->p;
   Layers past_cap; /* what the path finds once past the cap */
   for (int l = 0; l < LAYER_COUNT; ++l) past_cap.v[l] = v3s(0.0f);
-  Layers* dst = out;
-  int events = 0, cut = 0, safety = 0;
-  vec3 T = v3s(1.0f);
-  int nd = 0;             /* truly diffuse scatterings so far */
-  int first = 1;          /* no non-purely-specular vertex visited yet */
-  int specular_chain = 1; /* every event so far purely specular */
+  int safety = 0;
+  int nd = 0;    /* truly diffuse scatterings so far */
+  int first = 1; /* no non-purely-specular vertex visited yet (so every event before was purely specular) */
   int photon_direct = (p->flags & PARAM_PHOTON_DIRECT) != 0;
-  int rays = 0;   /* counted by nee_direct; not reported for the photon methods */
-  int med = -1; /* the medium the ray is in, -1 vacuum */
-#if QF_MEDIA
-  med = p->camera_medium;
-  int crossings = 0;
+  int rays = 0; /* counted by nee_direct; not reported for the photon methods */
   /* The last surface the path left into a medium: a point of its plane and
    * the unit normal facing away from the medium (no plane yet: has_plane 0). */
   int has_plane = 0;
   vec3 plane_p = v3s(0.0f), plane_n = v3s(0.0f);
-#endif
-  for (int it = 0; it < PATH_SAFETY_ITERATIONS; ++it) {
-    Hit h;
-    int hit = bvh_intersect(s->nodes, s->tris, o, d, Q_BIG, &h);
-#if QF_MEDIA
-    if (med >= 0) {
-      QG const Medium* m = &s->media[med];
-      float uc = rng_u01(rng), ut = rng_u01(rng);
-      FreeFlight ff = medium_sample_flight(m, hit ? h.t : Q_BIG, uc, ut);
-      if (!ff.scattered) {
-        T = vmul(T, ff.weight);
-      } else {
-        int step = camera_depth_step(p, events, &cut, &T, rng);
-        if (step != DEPTH_GO) {
-          safety = step == DEPTH_SAFETY;
-          break;
-        }
-        if (cut) dst = &past_cap;
-        vec3 x = medium_scatter_point(s, o, d, ff.t, hit, &h);
-        vec3 wo = vneg(d);
-        int is_fs = medium_is_fs(m, p->method);
-        VertexRule rule = camera_rule(p->variant, p->bdd, first, nd);
-        /* The phase function is all Fd (bit 1) or all Fs (bit 2). */
-        int fd = is_fs ? 0 : 1, fs = is_fs ? 2 : 0;
-        int take[3];
-        take[TAG_E0] = rule_parts(rule.e0, fd, fs) != 0;
-        take[TAG_EQC] = rule_parts(rule.eqc, fd, fs) != 0;
-        take[TAG_ED] = rule_parts(rule.ed, fd, fs) != 0;
-        vec3 Tv = vmul(T, ff.tr_pdf);       /* for the photon estimate, which holds sigma_s */
-        T = vmul(T, ff.weight);             /* after the event */
-        if (take[TAG_E0] && !photon_direct)
-          dst->v[LAYER_DIRECT] = vadd(dst->v[LAYER_DIRECT], vmul(T, nee_volume(s, x, d, med, 0, rng)));
-        vec3 acc[3], acc_h[3]; /* acc_h: the same gathers at radius r / 2 */
-        if (p->tag_start[0] < 0) {
-          volume_gather2(ph, p->photon_count, x, wo, m->g, p->radius, take, acc, acc_h); /* one tree, all tags */
-        } else {
-          for (int tag = 0; tag < 3; ++tag) {
-            acc[tag] = acc_h[tag] = v3s(0.0f);
-            if (!take[tag]) continue;
-            int only[3];
-            only[0] = tag == 0;
-            only[1] = tag == 1;
-            only[2] = tag == 2;
-            vec3 one[3], one_half[3];
-            volume_gather2(ph + p->tag_start[tag], p->tag_start[tag + 1] - p->tag_start[tag], x, wo, m->g, p->radius,
-                           only, one, one_half);
-            acc[tag] = one[tag];
-            acc_h[tag] = one_half[tag];
-          }
-        }
-        vec3 Tv_half = Tv;
-        if (has_plane) {
-          float h = vdot(vsub(plane_p, x), plane_n);
-          Tv = vscale(Tv, 1.0f / volume_ball_inside_fraction(h, p->radius));
-          Tv_half = vscale(Tv_half, 1.0f / volume_ball_inside_fraction(h, 0.5f * p->radius));
-        }
-        dst->v[LAYER_E0] = vadd(dst->v[LAYER_E0], vmul(Tv, acc[TAG_E0]));
-        dst->v[LAYER_EQC] = vadd(dst->v[LAYER_EQC], vmul(Tv, acc[TAG_EQC]));
-        dst->v[LAYER_ED] = vadd(dst->v[LAYER_ED], vmul(Tv, acc[TAG_ED]));
-        dst->v[LAYER_BIAS] = vadd(dst->v[LAYER_BIAS], vsub(vmul(Tv, vadd(vadd(acc[0], acc[1]), acc[2])),
-                                                           vmul(Tv_half, vadd(vadd(acc_h[0], acc_h[1]), acc_h[2]))));
-        first = 0;
-        specular_chain = 0;
-        float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
-        if (!is_fs) {
-          nd += 1;
-          if (nd > p->bdd) break;
-        }
-        float q = qmin(1.0f, vmaxc(ff.weight));
-        if (!(u0 < q)) break;
-        T = vscale(T, 1.0f / q);
-        events += 1;
-        o = x;
-        d = hg_sample(m->g, u1, u2, d);
-        continue;
-      }
+  PathState w = walk_camera_start(s, o, d);
+  PathVertex v;
+  for (;;) {
+    int ev = walk_step(s, &w, &v, rng);
+    if (v.at == VERTEX_SURFACE && v.sh.light >= 0 && first) {
+      Layers* dst_in = v.cut_in ? &past_cap : out;
+      dst_in->v[LAYER_EMIT] = vadd(dst_in->v[LAYER_EMIT], vmul(v.T_in, v.Le));
     }
-#endif
-    if (!hit) break;
-    SurfaceHit sh = surface_at(s, o, d, h);
-    vec3 wo = vneg(d);
-    if (sh.light >= 0 && specular_chain)
-      dst->v[LAYER_EMIT] = vadd(dst->v[LAYER_EMIT], vmul(T, light_radiance(&s->lights[sh.light], sh.ng, wo)));
-#if QF_MEDIA
-    {
-      int nb = pass_null_boundary(s, &sh, d, &med, &o, &crossings);
-      if (nb < 0) {
-        safety = 1;
-        break;
-      }
-      if (nb > 0) {
-        /* A medium's boundary; not a transparent sensor within a medium. */
-        if (s->shade[sh.prim].medium >= 0) camera_plane_after(&sh, d, med, &has_plane, &plane_p, &plane_n);
-        continue;
-      }
+    if (ev == WALK_CROSSED) {
+      /* A medium's boundary; not a transparent sensor within a medium. */
+      if (s->shade[v.sh.prim].medium >= 0) camera_plane_after(&v.sh, w.d, w.med, &has_plane, &plane_p, &plane_n);
+      continue;
     }
-#endif
-    {
-      int step = camera_depth_step(p, events, &cut, &T, rng);
-      if (step != DEPTH_GO) {
-        safety = step == DEPTH_SAFETY;
-        break;
-      }
-      if (cut) dst = &past_cap;
+    if (ev != WALK_SURFACE && ev != WALK_VOLUME) {
+      safety = ev == WALK_SAFETY;
+      break;
     }
-    if (!surface_orient(s, &sh, wo)) break;
-    Bsdf b = material_bsdf(s, &sh);
-    Frame f = frame_from(sh.ns);
-    vec3 wo_l = frame_to_local(f, wo);
-    if (b.spec_kind != SPEC_DIELECTRIC && wo_l.z <= 0.0f) break;
+    Layers* dst = w.cut ? &past_cap : out;
+    if (ev == WALK_VOLUME) {
+      int is_fs = medium_is_fs(&s->media[w.med], p->method);
+      camera_volume_vertex(s, ph, &v, w.T, w.med, camera_rule(p->variant, p->bdd, first, nd), is_fs, has_plane,
+                           plane_p, plane_n, rng, dst);
+      first = 0;
+      if (!walk_scatter(s, &w, &v, rng)) break;
+      if (!is_fs) {
+        nd += 1;
+        if (nd > p->bdd) break;
+      }
+      continue;
+    }
     int fs_parts = 0, fd_parts = 0;
-    if (b.spec_kind != SPEC_DIELECTRIC) {
-      int present = (bsdf_part_albedo(&b, PART_DIFFUSE) > 0.0f ? PART_DIFFUSE : 0) |
-                    (bsdf_part_albedo(&b, PART_LOBE) > 0.0f ? PART_LOBE : 0);
-      fs_parts = material_fs_parts(s, sh.mat, p->method) & present;
+    if (v.b.spec_kind != SPEC_DIELECTRIC) {
+      int present = (bsdf_part_albedo(&v.b, PART_DIFFUSE) > 0.0f ? PART_DIFFUSE : 0) |
+                    (bsdf_part_albedo(&v.b, PART_LOBE) > 0.0f ? PART_LOBE : 0);
+      fs_parts = material_fs_parts(s, v.sh.mat, p->method) & present;
       fd_parts = present & ~fs_parts;
     }
     if (fs_parts | fd_parts) {
       VertexRule rule = camera_rule(p->variant, p->bdd, first, nd);
       int parts_e0 = rule_parts(rule.e0, fd_parts, fs_parts);
       if (parts_e0 && !photon_direct)
-        dst->v[LAYER_DIRECT] = vadd(dst->v[LAYER_DIRECT], vmul(T, nee_direct(s, &sh, &b, f, wo_l, parts_e0, 0, med, rng, &rays)));
-      gather_photons(s, ph, &sh, &b, f, wo_l, parts_e0, rule_parts(rule.eqc, fd_parts, fs_parts),
-                     rule_parts(rule.ed, fd_parts, fs_parts), T, dst);
+        dst->v[LAYER_DIRECT] = vadd(dst->v[LAYER_DIRECT],
+                                    vmul(w.T, nee_direct(s, &v.sh, &v.b, v.f, v.wo_l, parts_e0, 0, w.med, rng, &rays)));
+      gather_photons(s, ph, &v.sh, &v.b, v.f, v.wo_l, parts_e0, rule_parts(rule.eqc, fd_parts, fs_parts),
+                     rule_parts(rule.ed, fd_parts, fs_parts), w.T, dst);
       first = 0;
-      specular_chain = 0;
     }
     /* Scatter: S, Fs or Fd chosen by albedo; Fd spends one unit of BDD. */
-    float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
-    BsdfSample bs;
-    if (!bsdf_sample(&b, wo_l, u0, u1, u2, PART_DIFFUSE | PART_LOBE | PART_SPEC, &bs)) break;
-    if (bs.part != PART_SPEC && !(bs.part & fs_parts)) {
+    if (!walk_scatter(s, &w, &v, rng)) break;
+    if (v.bs.part != PART_SPEC && !(v.bs.part & fs_parts)) {
       nd += 1;
       if (nd > p->bdd) break;
     }
-    vec3 wi = frame_to_world(f, bs.wi);
-    if ((vdot(wi, sh.ng) > 0.0f) != (bs.wi.z > 0.0f)) break;
-    T = vmul(T, bs.weight);
-    if (b.spec_kind == SPEC_DIELECTRIC) T = vscale(T, bsdf_radiance_scale(&b, wo_l, bs.wi));
-    events += 1;
-#if QF_MEDIA
-    med = medium_after(s, sh.prim, wi, med);
-    camera_plane_after(&sh, wi, med, &has_plane, &plane_p, &plane_n);
-#endif
-    o = offset_ray_origin_scaled(sh.p, sh.ng, wi, s->p->ray_eps);
-    d = wi;
+    camera_plane_after(&v.sh, w.d, w.med, &has_plane, &plane_p, &plane_n);
   }
-  (void)med;
   for (int l = 1; l < LAYER_SUMMED; ++l) out->v[LAYER_CUT] = vadd(out->v[LAYER_CUT], past_cap.v[l]);
   return safety;
 }

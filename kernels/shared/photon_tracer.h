@@ -26,14 +26,8 @@
  * kernel's counters (PHOTON_STAT_*), which the host reports. */
 #ifndef QUASAR_PHOTON_TRACER_H
 #define QUASAR_PHOTON_TRACER_H
-#include "surface.h"
-#include "lights.h"
-#include "rng.h"
+#include "path_walk.h"
 #include "photon_nrm.h"
-#include "path_depth.h"
-#if QF_MEDIA
-#include "medium.h"
-#endif
 
 /* The quasi-specular parts of a material for method `method` (0 = none). */
 QFN int material_fs_parts(const SceneView* s, int mat, int method) {
@@ -83,108 +77,58 @@ QFN void photon_count_cut(QG uint* counter, int step, vec3 power, vec3 emitted) 
 /* Traces photon `index` of pass `pass` and deposits it through `counter`
  * (counter[PHOTON_STAT_STORED]; the others count cut paths). Photons beyond
  * max_photons are not written but still counted, so the host sees the
- * overflow and never drops photons silently. */
+ * overflow and never drops photons silently. The walk (path_walk.h) brings
+ * the photon from event to event; here are the tags, deposits and counters. */
 QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* counter) {
   QC const RenderParams* p = s->p;
   Rng rng = rng_make((uint)p->seed, (uint)p->pass, index, RNG_DOMAIN_PHOTON);
   PhotonStart ps;
   float u0 = rng_u01(&rng), u1 = rng_u01(&rng), u2 = rng_u01(&rng), u3 = rng_u01(&rng), u4 = rng_u01(&rng);
   if (!light_emit_photon(s, u0, u1, u2, u3, u4, &ps)) return;
-  vec3 power = vscale(ps.flux, p->photon_scale);
-  const vec3 emitted = power;
-  vec3 o = ps.o, d = ps.d;
-  if (vlen2(ps.n) > 0.0f) o = offset_ray_origin_scaled(o, ps.n, d, p->ray_eps);
+  const vec3 emitted = vscale(ps.flux, p->photon_scale);
+  vec3 o = ps.o;
+  if (vlen2(ps.n) > 0.0f) o = offset_ray_origin_scaled(o, ps.n, ps.d, p->ray_eps);
   int tag = TAG_E0;
-  int events = 0; /* scattering events so far, of any kind */
   int deposit_direct = (p->flags & PARAM_PHOTON_DIRECT) != 0;
-#if QF_MEDIA
-  int med = -1, crossings = 0;
-#endif
-  for (int it = 0; it < PATH_SAFETY_ITERATIONS; ++it) {
-    Hit h;
-    int hit = bvh_intersect(s->nodes, s->tris, o, d, Q_BIG, &h);
-#if QF_MEDIA
-    if (med >= 0) {
-      QG const Medium* m = &s->media[med];
-      float uc = rng_u01(&rng), ut = rng_u01(&rng);
-      FreeFlight ff = medium_sample_flight(m, hit ? h.t : Q_BIG, uc, ut);
-      power = vmul(power, ff.weight);
-      if (!(vmaxc(power) > 0.0f)) break;
-      if (ff.scattered) {
-        int step = photon_depth_step(p, events);
-        if (step != DEPTH_GO) {
-          photon_count_cut(counter, step, power, emitted);
-          break;
-        }
-        vec3 x = medium_scatter_point(s, o, d, ff.t, hit, &h);
-        if (events > 0 || deposit_direct)
-          photon_write(out, counter, p->max_photons, x, tag, events, power, index, vneg(d), PHOTON_NRM_NONE);
-        float v0 = rng_u01(&rng), v1 = rng_u01(&rng), v2 = rng_u01(&rng);
-        float q = qmin(1.0f, vmaxc(ff.weight));
-        if (!(v0 < q)) break;
-        power = vscale(power, 1.0f / q);
-        tag = medium_is_fs(m, p->method) ? (tag == TAG_ED ? TAG_ED : TAG_EQC) : TAG_ED;
-        events += 1;
-        d = hg_sample(m->g, v1, v2, d);
-        o = x;
-        continue;
-      }
+  int sensors = (p->flags & PARAM_SENSORS) != 0;
+  PathState w = walk_photon_start(o, ps.d, emitted);
+  PathVertex v;
+  for (;;) {
+    int ev = walk_step(s, &w, &v, &rng);
+    int sensor = sensors && v.at == VERTEX_SURFACE && (s->shade[v.sh.prim].flags & TRI_SENSOR);
+    /* A transparent sensor is an index-matched surface: it records the
+     * photon crossing it (the host sorts crossings by side and keeps them
+     * out of the photon map, host/photon/illuminance.cpp). */
+    if (sensor && v.null_boundary)
+      photon_write(out, counter, p->max_photons, v.p, tag, w.events, w.T, index, vneg(v.d),
+                   photon_nrm_encode(v.sh.ng));
+    if (v.at == VERTEX_SURFACE && v.scatterable) {
+      int nonspec = v.b.spec_kind != SPEC_DIELECTRIC &&
+                    (bsdf_part_albedo(&v.b, PART_DIFFUSE) > 0.0f || bsdf_part_albedo(&v.b, PART_LOBE) > 0.0f);
+      /* Sensor triangles record every photon, direct ones included, whatever
+       * their material: the host takes their irradiance and drops from the
+       * photon map what the map must not hold (host/photon/illuminance.cpp).
+       * A photon the depth rule stops here is still deposited. */
+      if ((nonspec && (w.events > 0 || deposit_direct)) || sensor)
+        photon_write(out, counter, p->max_photons, v.p, tag, w.events, w.T, index, vneg(v.d),
+                     photon_nrm_encode(v.sh.ng));
     }
-#endif
-    if (!hit) break;
-    SurfaceHit sh = surface_at(s, o, d, h);
-#if QF_MEDIA
-    {
-      /* A transparent sensor is an index-matched surface: it records the
-       * photon crossing it (the host sorts crossings by side and keeps them
-       * out of the photon map, host/photon/illuminance.cpp). */
-      if ((p->flags & PARAM_SENSORS) && (s->shade[h.prim].flags & TRI_SENSOR) &&
-          s->mats[sh.mat].spec_kind == SPEC_NULL)
-        photon_write(out, counter, p->max_photons, sh.p, tag, events, power, index, vneg(d),
-                     photon_nrm_encode(sh.ng));
-      int nb = pass_null_boundary(s, &sh, d, &med, &o, &crossings);
-      if (nb < 0) {
-        photon_count_cut(counter, DEPTH_SAFETY, power, emitted);
-        break;
-      }
-      if (nb > 0) continue;
+    if (ev == WALK_CROSSED) continue;
+    if (ev == WALK_STOPPED || ev == WALK_SAFETY) {
+      photon_count_cut(counter, ev == WALK_STOPPED ? DEPTH_STOP : DEPTH_SAFETY,
+                       v.at == VERTEX_VOLUME ? vmul(w.T, v.ff.weight) : w.T, emitted);
+      break;
     }
-#endif
-    vec3 wo = vneg(d); /* toward where the photon came from */
-    if (!surface_orient(s, &sh, wo)) break;
-    Bsdf b = material_bsdf(s, &sh);
-    Frame f = frame_from(sh.ns);
-    vec3 wo_l = frame_to_local(f, wo);
-    if (b.spec_kind != SPEC_DIELECTRIC && wo_l.z <= 0.0f) break;
-    int nonspec = b.spec_kind != SPEC_DIELECTRIC &&
-                  (bsdf_part_albedo(&b, PART_DIFFUSE) > 0.0f || bsdf_part_albedo(&b, PART_LOBE) > 0.0f);
-    /* Sensor triangles record every photon, direct ones included, whatever
-     * their material: the host takes their irradiance and drops from the
-     * photon map what the map must not hold (host/photon/illuminance.cpp). */
-    int sensor = (p->flags & PARAM_SENSORS) && (s->shade[h.prim].flags & TRI_SENSOR);
-    if ((nonspec && (events > 0 || deposit_direct)) || sensor)
-      photon_write(out, counter, p->max_photons, sh.p, tag, events, power, index, wo, photon_nrm_encode(sh.ng));
-    {
-      int step = photon_depth_step(p, events);
-      if (step != DEPTH_GO) {
-        photon_count_cut(counter, step, power, emitted);
-        break;
-      }
+    if (ev == WALK_VOLUME) {
+      if (w.events > 0 || deposit_direct)
+        photon_write(out, counter, p->max_photons, v.p, tag, w.events, vmul(w.T, v.ff.weight), index, vneg(v.d),
+                     PHOTON_NRM_NONE);
+      if (!walk_scatter(s, &w, &v, &rng)) break;
+      tag = medium_is_fs(&s->media[w.med], p->method) ? (tag == TAG_ED ? TAG_ED : TAG_EQC) : TAG_ED;
+      continue;
     }
-    BsdfSample bs;
-    float v0 = rng_u01(&rng), v1 = rng_u01(&rng), v2 = rng_u01(&rng);
-    if (!bsdf_sample(&b, wo_l, v0, v1, v2, PART_DIFFUSE | PART_LOBE | PART_SPEC, &bs)) break;
-    vec3 wi = frame_to_world(f, bs.wi);
-    if ((vdot(wi, sh.ng) > 0.0f) != (bs.wi.z > 0.0f)) break;
-    power = vmul(power, bs.weight);
-    if (!(vmaxc(power) > 0.0f)) break;
-    tag = photon_next_tag(tag, bs.part, material_fs_parts(s, sh.mat, p->method));
-    events += 1;
-#if QF_MEDIA
-    med = medium_after(s, sh.prim, wi, med);
-#endif
-    o = offset_ray_origin_scaled(sh.p, sh.ng, wi, s->p->ray_eps);
-    d = wi;
+    if (ev != WALK_SURFACE || !walk_scatter(s, &w, &v, &rng)) break;
+    tag = photon_next_tag(tag, v.bs.part, material_fs_parts(s, v.sh.mat, p->method));
   }
 }
 

@@ -1,0 +1,240 @@
+/* path_walk.h: the transport every integrator shares, a path through the
+ * scene step by step (pbrt-v4's and Mitsuba 3's split between transport and
+ * estimation). The path tracer (path_integrator.h), the camera paths of the
+ * photon methods (photon_integrator.h) and the photon tracer
+ * (photon_tracer.h) keep only their estimators; the walk owns intersection,
+ * free flight in media (medium.h), index-matched (null) boundary crossings,
+ * orientation, BSDF and phase sampling, the wrong-side test, medium tracking,
+ * the depth rule (path_depth.h) and ray offsets.
+ *
+ * The loop of every integrator reads
+ *
+ *     PathState w = walk_camera_start(s, o, d);   (or walk_photon_start)
+ *     PathVertex v;
+ *     for (;;) {
+ *       int ev = walk_step(s, &w, &v, rng);        what happened
+ *       ... light arriving at v (emission, sensor records) ...
+ *       if (ev == WALK_CROSSED) continue;
+ *       if (ev != WALK_SURFACE && ev != WALK_VOLUME) break;
+ *       ... the estimator at v (next-event estimation, gathers, deposits) ...
+ *       if (!walk_scatter(s, &w, &v, rng)) break;  sample the next direction
+ *     }
+ *
+ * Random numbers are drawn in one order by every integrator: two per free
+ * flight (channel, distance), one for the truncation meter when a camera path
+ * first meets a user max_depth (path_depth.h), then whatever the estimator
+ * draws at the vertex, then three for the scattering (walk_scatter).
+ *
+ * Camera paths carry radiance (scaled by (eta_o / eta_i)^2 across a
+ * refraction) and go on at zero throughput, so that the random sequence of a
+ * pixel does not depend on when a path's weight underflows; photon paths
+ * carry power and end once it is zero (nothing they deposit could count). */
+#ifndef QUASAR_PATH_WALK_H
+#define QUASAR_PATH_WALK_H
+#include "surface.h"
+#include "lights.h"
+#include "rng.h"
+#include "path_depth.h"
+#include "medium.h"
+
+/* What walk_step found. */
+#define WALK_ESCAPED 0  /* the ray left the scene */
+#define WALK_ABSORBED 1 /* ended: a photon's power fell to zero, or a surface it cannot scatter from */
+#define WALK_VOLUME 2   /* a volume scattering event at v.p in medium w.med */
+#define WALK_SURFACE 3  /* a surface event at v.sh, oriented toward the path, BSDF ready */
+#define WALK_CROSSED 4  /* an index-matched boundary (or transparent sensor) crossed, no event */
+#define WALK_STOPPED 5  /* the path would scatter beyond a user max_depth (path_depth.h) */
+#define WALK_SAFETY 6   /* the path reached a safety bound of path_depth.h */
+
+/* Where a PathVertex is. */
+#define VERTEX_NONE 0
+#define VERTEX_SURFACE 1
+#define VERTEX_VOLUME 2
+
+/* The state a path carries from one step to the next (private to a
+ * work-item, never crosses the host boundary). */
+typedef struct {
+  vec3 o, d;      /* the ray the path follows next (o already offset off any surface) */
+  vec3 T;         /* throughput (camera path) or power (photon) */
+  int med;        /* the medium the ray is in, -1 vacuum */
+  int crossings;  /* null-boundary crossings so far */
+  int events;     /* scattering events so far: depth, path_depth.h */
+  int cut;        /* camera paths: 1 once past max_depth (the path then feeds the meter) */
+  int specular;   /* 1 while every scattering so far sampled a purely specular part */
+  int camera;     /* 1 camera path, 0 photon (see the file comment) */
+  int steps;      /* walk_step calls (PATH_SAFETY_ITERATIONS) */
+  int rays;       /* closest-hit rays traced */
+} PathState;
+
+/* What one step met, for the estimator. */
+typedef struct {
+  int at;          /* VERTEX_NONE (escaped, or the iteration bound), _SURFACE or _VOLUME */
+  int null_boundary; /* a surface the path crossed as an index-matched boundary */
+  int scatterable; /* a surface oriented toward the path, b, f and wo_l valid */
+  vec3 p;          /* the vertex */
+  vec3 d;          /* the direction the path arrived along */
+  /* Light arriving at the vertex is weighted by T_in and belongs to the
+   * meter when cut_in: the throughput and cut of the path before the depth
+   * rule was asked about the event here. */
+  vec3 T_in;
+  int cut_in;
+  vec3 Le;         /* radiance the surface emits toward the path (0: no light), taken before
+                    * orientation turned a two-sided surface's normals toward the path */
+  SurfaceHit sh;
+  Bsdf b;
+  Frame f;
+  vec3 wo_l;       /* toward where the path came from, in f */
+  FreeFlight ff;   /* a volume event's free flight: T_in times ff.weight is the throughput after it */
+  BsdfSample bs;   /* what walk_scatter sampled at a surface */
+} PathVertex;
+
+QFN PathState walk_start(vec3 o, vec3 d, vec3 T, int med, int camera) {
+  PathState w;
+  w.o = o;
+  w.d = d;
+  w.T = T;
+  w.med = med;
+  w.crossings = 0;
+  w.events = 0;
+  w.cut = 0;
+  w.specular = 1;
+  w.camera = camera;
+  w.steps = 0;
+  w.rays = 0;
+  return w;
+}
+
+/* A camera path from o along unit d, starting in the camera's medium. */
+QFN PathState walk_camera_start(const SceneView* s, vec3 o, vec3 d) {
+  int med = -1;
+#if QF_MEDIA
+  med = s->p->camera_medium;
+#endif
+  (void)s;
+  return walk_start(o, d, v3s(1.0f), med, 1);
+}
+
+/* A photon leaving an emitter (emitters are outside every medium, the loader checks). */
+QFN PathState walk_photon_start(vec3 o, vec3 d, vec3 power) { return walk_start(o, d, power, -1, 0); }
+
+/* The depth rule of path_depth.h for this path: DEPTH_GO, _STOP or _SAFETY. */
+QFN int walk_depth(QC const RenderParams* p, PathState* w, Rng* rng) {
+  if (w->camera) return camera_depth_step(p, w->events, &w->cut, &w->T, rng);
+  return photon_depth_step(p, w->events);
+}
+
+QFN int walk_depth_event(int step) {
+  if (step == DEPTH_GO) return -1;
+  return step == DEPTH_SAFETY ? WALK_SAFETY : WALK_STOPPED;
+}
+
+/* Advances the path to its next event and says what it was (WALK_*). At a
+ * volume event w.T does not yet hold the event's free-flight weight (v.ff);
+ * walk_scatter applies it with the phase sample. */
+QFN int walk_step(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) {
+  QC const RenderParams* p = s->p;
+  v->at = VERTEX_NONE;
+  v->null_boundary = 0;
+  v->scatterable = 0;
+  v->d = w->d;
+  if (w->steps >= PATH_SAFETY_ITERATIONS) return WALK_SAFETY;
+  w->steps += 1;
+  Hit h;
+  int hit = bvh_intersect(s->nodes, s->tris, w->o, w->d, Q_BIG, &h);
+  w->rays += 1;
+#if QF_MEDIA
+  if (w->med >= 0) {
+    QG const Medium* m = &s->media[w->med];
+    float uc = rng_u01(rng), ut = rng_u01(rng);
+    v->ff = medium_sample_flight(m, hit ? h.t : Q_BIG, uc, ut);
+    if (!v->ff.scattered) {
+      w->T = vmul(w->T, v->ff.weight);
+      if (!w->camera && !(vmaxc(w->T) > 0.0f)) return WALK_ABSORBED;
+    } else {
+      if (!w->camera && !(vmaxc(vmul(w->T, v->ff.weight)) > 0.0f)) return WALK_ABSORBED;
+      v->at = VERTEX_VOLUME;
+      v->T_in = w->T;
+      v->cut_in = w->cut;
+      int stop = walk_depth_event(walk_depth(p, w, rng));
+      if (stop >= 0) return stop;
+      v->p = medium_scatter_point(s, w->o, w->d, v->ff.t, hit, &h);
+      return WALK_VOLUME;
+    }
+  }
+#endif
+  if (!hit) return WALK_ESCAPED;
+  v->at = VERTEX_SURFACE;
+  v->sh = surface_at(s, w->o, w->d, h);
+  v->p = v->sh.p;
+  v->T_in = w->T;
+  v->cut_in = w->cut;
+  vec3 wo = vneg(w->d);
+  v->Le = v->sh.light >= 0 ? light_radiance(&s->lights[v->sh.light], v->sh.ng, wo) : v3s(0.0f);
+#if QF_MEDIA
+  {
+    int nb = pass_null_boundary(s, &v->sh, w->d, &w->med, &w->o, &w->crossings);
+    v->null_boundary = nb != 0;
+    if (nb < 0) return WALK_SAFETY;
+    if (nb > 0) return WALK_CROSSED;
+  }
+#endif
+  if (!surface_orient(s, &v->sh, wo)) return WALK_ABSORBED;
+  v->b = material_bsdf(s, &v->sh);
+  v->f = frame_from(v->sh.ns);
+  v->wo_l = frame_to_local(v->f, wo);
+  if (v->b.spec_kind != SPEC_DIELECTRIC && v->wo_l.z <= 0.0f) return WALK_ABSORBED;
+  v->scatterable = 1;
+  int stop = walk_depth_event(walk_depth(p, w, rng));
+  return stop >= 0 ? stop : WALK_SURFACE;
+}
+
+/* Scatters the path at the event walk_step just returned (WALK_SURFACE or
+ * WALK_VOLUME): BSDF part chosen by albedo (Russian roulette, bsdf.h) or the
+ * Henyey-Greenstein phase function under roulette on the free-flight weight
+ * (path_depth.h), then the new ray. Returns 0 if the path ends here. */
+QFN int walk_scatter(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) {
+  float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
+  if (v->at == VERTEX_VOLUME) {
+    float q = qmin(1.0f, vmaxc(v->ff.weight));
+    if (!(u0 < q)) return 0;
+    w->T = vscale(vmul(w->T, v->ff.weight), 1.0f / q);
+    w->d = hg_sample(s->media[w->med].g, u1, u2, v->d);
+    w->o = v->p;
+    w->specular = 0;
+    w->events += 1;
+    return 1;
+  }
+  if (!bsdf_sample(&v->b, v->wo_l, u0, u1, u2, PART_DIFFUSE | PART_LOBE | PART_SPEC, &v->bs)) return 0;
+  vec3 wi = frame_to_world(v->f, v->bs.wi);
+  /* A sample on the wrong side of the geometric surface (shading normals) is lost. */
+  if ((vdot(wi, v->sh.ng) > 0.0f) != (v->bs.wi.z > 0.0f)) return 0;
+  w->T = vmul(w->T, v->bs.weight);
+  if (w->camera) {
+    /* Radiance changes by (eta_o / eta_i)^2 across a refracting boundary. */
+    if (v->b.spec_kind == SPEC_DIELECTRIC) w->T = vscale(w->T, bsdf_radiance_scale(&v->b, v->wo_l, v->bs.wi));
+  } else if (!(vmaxc(w->T) > 0.0f)) {
+    return 0;
+  }
+  if (v->bs.part != PART_SPEC) w->specular = 0;
+  w->events += 1;
+#if QF_MEDIA
+  w->med = medium_after(s, v->sh.prim, wi, w->med);
+#endif
+  w->o = offset_ray_origin_scaled(v->sh.p, v->sh.ng, wi, s->p->ray_eps);
+  w->d = wi;
+  return 1;
+}
+
+/* Transmittance of a shadow ray from o (already offset off any surface)
+ * along unit d over dist, starting in medium med: through index-matched
+ * boundaries with media (medium.h), else 1 or 0 by occlusion. */
+QFN vec3 walk_shadow(const SceneView* s, vec3 o, vec3 d, float dist, int med) {
+#if QF_MEDIA
+  return shadow_transmittance(s, o, d, dist, med);
+#else
+  (void)med;
+  return bvh_occluded(s->nodes, s->tris, o, d, dist) ? v3s(0.0f) : v3s(1.0f);
+#endif
+}
+
+#endif
