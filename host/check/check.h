@@ -54,6 +54,7 @@ CheckResult check_float_arithmetic(const DeviceInfo& dev, const CheckOptions& op
 CheckResult check_shared_maths(const DeviceInfo& dev, const CheckOptions& opt);
 CheckResult check_shared_maths_div_sqrt(const DeviceInfo& dev, const CheckOptions& opt);
 CheckResult check_transcendentals(const DeviceInfo& dev, const CheckOptions& opt);
+CheckResult check_walk(const DeviceInfo& dev, const CheckOptions& opt);
 CheckResult check_image(const DeviceInfo& dev, const CheckOptions& opt);
 
 struct DeviceCheck {

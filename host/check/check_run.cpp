@@ -32,6 +32,7 @@ const std::vector<DeviceCheck>& device_checks() {
       {"shared maths + - *", check_shared_maths},
       {"shared maths / sqrt", check_shared_maths_div_sqrt},
       {"transcendentals", check_transcendentals},
+      {"path walk", check_walk},
       {"path-traced image", check_image},
   };
   return checks;
