@@ -304,45 +304,71 @@ void add_object(const JNode& o, size_t index, Scene& scene, const SceneLimits& l
   }
 }
 
-// The size of an object's visible triangles and the largest coordinate it reaches.
+// The size of an object's visible triangles, the largest coordinate it
+// reaches, and the largest its tilted triangles reach: those not flat along a
+// coordinate axis (not all three vertices with the same x, y or z).
 struct ObjectExtent {
   std::string path;
   double size = 0.0, reach = 0.0;  // largest side of its bounding box; largest |coordinate|
+  double tilted_reach = 0.0;
 };
 
 ObjectExtent object_extent(const std::vector<float>& tri_pos, size_t first, const std::string& path) {
   ObjectExtent e{path};
   if (first >= tri_pos.size()) return e;  // an invisible emitter
   double lo[3] = {1e300, 1e300, 1e300}, hi[3] = {-1e300, -1e300, -1e300};
-  for (size_t i = first; i < tri_pos.size(); ++i) {
-    lo[i % 3] = std::min(lo[i % 3], double(tri_pos[i]));
-    hi[i % 3] = std::max(hi[i % 3], double(tri_pos[i]));
-    e.reach = std::max(e.reach, std::fabs(double(tri_pos[i])));
+  for (size_t t = first; t + 9 <= tri_pos.size(); t += 9) {
+    const float* p = &tri_pos[t];
+    double tri_reach = 0.0;
+    for (int i = 0; i < 9; ++i) {
+      lo[i % 3] = std::min(lo[i % 3], double(p[i]));
+      hi[i % 3] = std::max(hi[i % 3], double(p[i]));
+      tri_reach = std::max(tri_reach, std::fabs(double(p[i])));
+    }
+    e.reach = std::max(e.reach, tri_reach);
+    bool flat = false;
+    for (int a = 0; a < 3; ++a) flat = flat || (p[a] == p[3 + a] && p[a] == p[6 + a]);
+    if (!flat) e.tilted_reach = std::max(e.tilted_reach, tri_reach);
   }
   e.size = std::max({hi[0] - lo[0], hi[1] - lo[1], hi[2] - lo[2]});
   return e;
 }
 
-// The kernels intersect and offset rays in float: hit points on a triangle
+// The kernels intersect and offset rays in float. Hit points on an object
 // whose coordinates reach R are good to a few ulps of R (2^-23 R), and a ray
-// leaving one moves its origin by up to 256 ulps of the hit point. An object
-// smaller than 2^-16 R (128 ulps of R) beside such a triangle has its shadows
-// and contacts decided by rounding: a 1 m sphere on a ground quad of
-// half-size 1e7 m (issue 14, item 4). Said at load time, not rendered silently.
+// leaving one moves its origin by up to 256 ulps of the hit point: an object
+// smaller than 2^-16 R (128 ulps of R) has its shadows and contacts decided by
+// rounding. Near a small object, a far-reaching triangle is resolved as well
+// as the small object's own coordinates allow when it is flat along an axis
+// (a ground quad of half-size 1e7 m or 1e9 m under a 1 m sphere: the distance
+// along a ray comes from its plane, exact in that axis, and the hit point from
+// o + t d: intersect.h, tri_intersect_pre and tri_hit_point); a tilted one
+// still places its plane near the small object only to ulps of its own far
+// coordinates (issue 14, item 4). Said at load time, not rendered silently.
 void warn_about_float_precision(const std::vector<ObjectExtent>& extents, Scene& scene) {
-  const ObjectExtent* far = nullptr;
   const ObjectExtent* small = nullptr;
-  for (const ObjectExtent& e : extents) {
-    if (e.size <= 0.0) continue;
-    if (!far || e.reach > far->reach) far = &e;
-    if (!small || e.size < small->size) small = &e;
+  for (const ObjectExtent& e : extents)
+    if (e.size > 0.0 && (!small || e.size < small->size)) small = &e;
+  if (!small) return;
+  const ObjectExtent* far = nullptr;  // the object whose tilted triangles reach farthest
+  for (const ObjectExtent& e : extents)
+    if (&e != small && e.size > 0.0 && (!far || e.tilted_reach > far->tilted_reach)) far = &e;
+  const double own = std::ldexp(small->reach, -16), beside = far ? std::ldexp(far->tilted_reach, -16) : 0.0;
+  if (!(small->size < std::max(own, beside))) return;
+  if (own >= beside) {
+    scene.warnings.push_back(small->path + " is " + fmt_num(small->size) + " across at coordinate " +
+                             fmt_num(small->reach) + ", where float32 resolves about " +
+                             fmt_num(std::ldexp(small->reach, -23)) +
+                             ": its shadows and contacts may be decided by rounding (move the scene nearer the "
+                             "origin)");
+    return;
   }
-  if (!far || !small || small == far || !(small->size < std::ldexp(far->reach, -16))) return;
   scene.warnings.push_back(small->path + " is " + fmt_num(small->size) + " across, but " + far->path +
-                           " reaches coordinate " + fmt_num(far->reach) + ", where float32 resolves about " +
-                           fmt_num(std::ldexp(far->reach, -23)) +
+                           " reaches coordinate " + fmt_num(far->tilted_reach) +
+                           " with triangles not flat along an axis, where float32 resolves about " +
+                           fmt_num(std::ldexp(far->tilted_reach, -23)) +
                            ": where they meet, shadows and contacts may be decided by rounding (split the large "
-                           "object into smaller pieces near the small one)");
+                           "object into smaller pieces near the small one, or make them flat along an axis)");
 }
 
 constexpr int kMaxRenderDepth = 32;

@@ -13,7 +13,11 @@
  *    double-precision re-evaluation of edge functions that come out exactly zero
  *    is left out (no double on the device); it only sharpens which triangle wins
  *    a tie, the edge functions of a shared edge are still exact negatives of each
- *    other, so watertightness holds without it.
+ *    other, so watertightness holds without it. The distance t comes from the
+ *    plane of the translated vertices, not from Woop's T / det (see
+ *    tri_intersect_pre): exact to ulps of the distance to the plane even for a
+ *    triangle whose vertices lie 1e7 times farther away than the hit (a huge
+ *    axis-aligned ground quad), which T / det is not.
  *  - Boxes: the slab test with the exit distance scaled up (pbrt-v4,
  *    Bounds3::IntersectP, uses 1 + 2 gamma(3)), which makes it conservative
  *    against the rounding of t = (b - o) * (1/d): with eps = 2^-24, the
@@ -33,7 +37,11 @@
  *    with -cl-fast-relaxed-math (finite-only maths); callers pass a finite tmax
  *    such as Q_BIG.
  *  - Scale: products (b - o) * RAY_INV_BIG stay finite while scene coordinates
- *    stay below about 1e18 in magnitude.
+ *    stay below about 1e18 in magnitude; the triangle test's n . a, of size
+ *    |p - o|^3, while they stay below about 1e12.
+ *  - Hit points: tri_hit_point (the barycentric point, or o + t d with an
+ *    error bound where the vertices are far from the hit), spawned rays from
+ *    offset_ray_origin_err.
  *
  * Stack bound (BVH_STACK_SIZE): at each node traversal pushes the (at most
  * four) inner children the ray enters and pops the nearest to visit next, so
@@ -138,12 +146,30 @@ QFN int tri_intersect_pre(const RayPre* r, QG const TriVerts* tri, float tmax, f
   if ((U < 0.0f || V < 0.0f || W < 0.0f) && (U > 0.0f || V > 0.0f || W > 0.0f)) return 0;
   float det = U + V + W;
   if (det == 0.0f) return 0;
-  float T = U * (r->sz * akz) + V * (r->sz * bkz) + W * (r->sz * ckz);
-  /* Sign test on T before the division (t must be > 0). */
-  if (det < 0.0f ? (T >= 0.0f) : (T <= 0.0f)) return 0;
-  float rcp = 1.0f / det;
-  float t = T * rcp;
+  /* The distance from the plane of the translated (not sheared) vertices:
+   * t = n . a / n . d with n = (b - a) x (c - a), in the permuted frame, where
+   * n . d = d[kz] (n . (sx, sy, 1)). Not Woop's T = sum of the edge functions
+   * times the sheared z: for a triangle whose vertices lie far from the ray
+   * origin (a ground quad of half-size 1e7 m seen from 5 m), the shear mixes
+   * their large in-plane coordinates into the other two (A = a - s a_z), and
+   * T / det, a sum of terms of size |a| that cancel to t, is off by ulps of
+   * |a| (1 m at 1e7 m): shadow rays leaving the quad at a shallow angle hit
+   * it again. Here the translation p - o is exact along a coordinate axis the
+   * triangle is flat in (its coordinates are all close to the origin's), the
+   * edges and so n keep exact zeros there, and t errs by ulps of the distance
+   * to the plane. The edge functions still decide hit or miss, so
+   * watertightness is unchanged. */
+  float e1x = bkx - akx, e1y = bky - aky, e1z = bkz - akz;
+  float e2x = ckx - akx, e2y = cky - aky, e2z = ckz - akz;
+  float nx = e1y * e2z - e1z * e2y, ny = e1z * e2x - e1x * e2z, nz = e1x * e2y - e1y * e2x;
+  float tn = (nx * akx + ny * aky + nz * akz) * r->sz;
+  float td = nx * r->sx + ny * r->sy + nz;
+  if (td == 0.0f) return 0;
+  /* Sign test before the division (t must be > 0). */
+  if (td < 0.0f ? (tn >= 0.0f) : (tn <= 0.0f)) return 0;
+  float t = tn / td;
   if (!(t > 0.0f && t <= tmax)) return 0;
+  float rcp = 1.0f / det;
   *t_out = t;
   *u_out = V * rcp;
   *v_out = W * rcp;
@@ -259,7 +285,8 @@ QFN int bvh_occluded(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, v
  * Avoiding Self-Intersection", Ray Tracing Gems (2019), ch. 6, listing 6-1.
  * p must be the hit point interpolated from the triangle's vertices with the
  * barycentrics (p = (1-u-v) p0 + u p1 + v p2), not o + t d, whose error grows
- * with the distance travelled. ng is the geometric normal (any length, either
+ * with the distance travelled; a point o + t d goes through
+ * offset_ray_origin_err with its error bound (tri_hit_point). ng is the geometric normal (any length, either
  * orientation); the point moves to the side of the surface dir points into:
  * by 256 ulps per unit of normal component in integer steps, or, for
  * coordinates within 1/32 of zero where ulps become too small, by a fixed
@@ -287,5 +314,50 @@ QFN vec3 offset_ray_origin_scaled(vec3 p, vec3 ng, vec3 dir, float scale) {
             offset_coord_scaled(p.z, n.z, scale));
 }
 QFN vec3 offset_ray_origin(vec3 p, vec3 ng, vec3 dir) { return offset_ray_origin_scaled(p, ng, dir, 1.0f); }
+
+/* A spawn point for a hit point p that may lie up to `err` off its surface's
+ * plane (tri_hit_point): p first moves err along the normal, to the side dir
+ * points into, then as offset_ray_origin_scaled. err = 0 is exactly
+ * offset_ray_origin_scaled. */
+QFN vec3 offset_ray_origin_err(vec3 p, float err, vec3 ng, vec3 dir, float scale) {
+  if (err > 0.0f) {
+    vec3 n = vnormalize(ng);
+    p = vmadd(p, n, vdot(n, dir) < 0.0f ? -err : err);
+  }
+  return offset_ray_origin_scaled(p, ng, dir, scale);
+}
+
+/* The hit point of a hit at (t, u, v) of the ray (o, d) on triangle tv, and in
+ * *plane_err a bound on its distance from the triangle's plane beyond the
+ * rounding offset_ray_origin covers.
+ *  - Usually from the barycentrics (plane_err = 0): on the triangle to a few
+ *    ulps of its coordinates, as offset_ray_origin requires.
+ *  - From o + t d where the vertices lie much farther from the origin than the
+ *    hit (HIT_POINT_FAR_RATIO): there the barycentrics, ratios of edge
+ *    functions of size |p_i - o|^2, err by ulps of |p_i - o|, and the
+ *    interpolated point moves along the surface by as much (1 m on a ground
+ *    quad of half-size 1e7 m: a 1 m sphere's shadow is lost), while o + t d
+ *    errs by ulps of |o| + t. Its distance from the plane is bounded as in
+ *    pbrt-v4 (book, 6.8.5-6.8.6): the rounding of o + t d (gamma(2) per
+ *    coordinate) and that of t (tri_intersect_pre: the translation p0 - o and
+ *    the products of n . a, gamma(5) in each term |n_i a_i|), summed along the
+ *    normal; with margin, gamma(8) on every term. */
+#define HIT_POINT_FAR_RATIO 16.0f
+#define HIT_POINT_GAMMA8 (8.0f * 5.9604645e-8f / (1.0f - 8.0f * 5.9604645e-8f))
+QFN vec3 tri_hit_point(QG const TriVerts* tv, vec3 o, vec3 d, float t, float u, float v, float* plane_err) {
+  vec3 p0 = v3ga(tv->p0), p1 = v3ga(tv->p1), p2 = v3ga(tv->p2);
+  vec3 a = vsub(p0, o), b = vsub(p1, o), c = vsub(p2, o);
+  float far = qmax(qmax(vmaxc(vabs(a)), vmaxc(vabs(b))), vmaxc(vabs(c)));
+  vec3 td = vscale(d, t);
+  *plane_err = 0.0f;
+  if (!(HIT_POINT_FAR_RATIO * vmaxc(vabs(td)) < far))
+    return vadd(vadd(vscale(p0, 1.0f - u - v), vscale(p1, u)), vscale(p2, v));
+  vec3 n = vcross(vsub(p1, p0), vsub(p2, p0));
+  float len = vlen(n);
+  vec3 an = vabs(n);
+  vec3 sum = vadd(vadd(vabs(o), vabs(td)), vabs(a));
+  if (len > 0.0f) *plane_err = HIT_POINT_GAMMA8 * vdot(an, sum) / len;
+  return vadd(o, td);
+}
 
 #endif

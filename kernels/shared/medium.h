@@ -87,8 +87,9 @@ QFN vec3 medium_scatter_point(const SceneView* s, vec3 o, vec3 d, float t, int h
   vec3 p0 = v3ga(tv->p0), p1 = v3ga(tv->p1), p2 = v3ga(tv->p2);
   vec3 ng = vcross(vsub(p1, p0), vsub(p2, p0));
   if (vdot(ng, d) > 0.0f) ng = vneg(ng); /* facing the incoming side */
-  vec3 p = vadd(vadd(vscale(p0, 1.0f - h->u - h->v), vscale(p1, h->u)), vscale(p2, h->v));
-  vec3 in = offset_ray_origin_scaled(p, ng, vneg(d), s->p->ray_eps);
+  float err;
+  vec3 p = tri_hit_point(tv, o, d, h->t, h->u, h->v, &err);
+  vec3 in = offset_ray_origin_err(p, err, ng, vneg(d), s->p->ray_eps);
   return vdot(vsub(x, p0), ng) < vdot(vsub(in, p0), ng) ? in : x;
 }
 
@@ -118,7 +119,7 @@ QFN int medium_after(const SceneView* s, int prim, vec3 dir, int med) {
 QFN int pass_null_boundary(const SceneView* s, const SurfaceHit* sh, vec3 d, int* med, vec3* o, int* crossings) {
   if (s->mats[sh->mat].spec_kind != SPEC_NULL) return 0;
   *med = medium_after(s, sh->prim, d, *med);
-  *o = offset_ray_origin_scaled(sh->p, sh->ng, d, s->p->ray_eps);
+  *o = spawn_ray_origin(s, sh, d);
   *crossings += 1;
   return *crossings > PATH_SAFETY_CROSSINGS ? -1 : 1;
 }
@@ -139,12 +140,13 @@ QFN vec3 shadow_transmittance(const SceneView* s, vec3 o, vec3 d, float dist, in
     if (s->mats[s->shade[h.prim].material].spec_kind != SPEC_NULL) return v3s(0.0f);
     if (med >= 0) tr = vmul(tr, medium_transmittance(&s->media[med], h.t));
     med = medium_after(s, h.prim, d, med);
-    /* The boundary point from the triangle's own vertices (intersect.h, offset_ray_origin). */
+    /* The boundary point as surface_at finds it (intersect.h, tri_hit_point). */
     QG const TriVerts* tv = &s->tris[h.prim];
     vec3 p0 = v3ga(tv->p0), p1 = v3ga(tv->p1), p2 = v3ga(tv->p2);
-    vec3 p = vadd(vadd(vscale(p0, 1.0f - h.u - h.v), vscale(p1, h.u)), vscale(p2, h.v));
+    float err;
+    vec3 p = tri_hit_point(tv, o, d, h.t, h.u, h.v, &err);
     vec3 ng = vcross(vsub(p1, p0), vsub(p2, p0));
-    vec3 on = offset_ray_origin(p, ng, d);
+    vec3 on = offset_ray_origin_err(p, err, ng, d, 1.0f);
     dist -= vlen(vsub(on, o));
     o = on;
     if (!(dist > 0.0f)) return tr;

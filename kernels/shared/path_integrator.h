@@ -30,7 +30,7 @@ QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Fra
   if (wi_l.z <= 0.0f || vdot(ls.wi, sh->ng) <= 0.0f) return v3s(0.0f);
   vec3 fv = bsdf_eval(b, wo_l, wi_l, parts);
   if (vmaxc(fv) <= 0.0f) return v3s(0.0f);
-  vec3 o = offset_ray_origin_scaled(sh->p, sh->ng, ls.wi, s->p->ray_eps);
+  vec3 o = spawn_ray_origin(s, sh, ls.wi);
   vec3 tr = v3s(1.0f);
   *rays += 1; /* one shadow ray (through media: one per call, whatever its segments) */
 #if QF_MEDIA
@@ -186,7 +186,7 @@ QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* be
 #if QF_MEDIA
     med = medium_after(s, sh.prim, wi, med);
 #endif
-    o = offset_ray_origin_scaled(sh.p, sh.ng, wi, s->p->ray_eps);
+    o = spawn_ray_origin(s, &sh, wi);
     d = wi;
   }
   (void)med;

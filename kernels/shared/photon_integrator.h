@@ -291,7 +291,7 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
     med = medium_after(s, sh.prim, wi, med);
     camera_plane_after(&sh, wi, med, &has_plane, &plane_p, &plane_n);
 #endif
-    o = offset_ray_origin_scaled(sh.p, sh.ng, wi, s->p->ray_eps);
+    o = spawn_ray_origin(s, &sh, wi);
     d = wi;
   }
   (void)med;

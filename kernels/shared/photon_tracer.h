@@ -183,7 +183,7 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
 #if QF_MEDIA
     med = medium_after(s, sh.prim, wi, med);
 #endif
-    o = offset_ray_origin_scaled(sh.p, sh.ng, wi, s->p->ray_eps);
+    o = spawn_ray_origin(s, &sh, wi);
     d = wi;
   }
 }

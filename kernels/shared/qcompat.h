@@ -102,6 +102,7 @@ QFN vec3 vnormalize(vec3 a) {
   return l2 > 0.0f ? vscale(a, 1.0f / sqrt(l2)) : v3(0.0f, 0.0f, 1.0f);
 }
 QFN float vmaxc(vec3 a) { return qmax(a.x, qmax(a.y, a.z)); }
+QFN vec3 vabs(vec3 a) { return v3(fabs(a.x), fabs(a.y), fabs(a.z)); }
 QFN float vlum(vec3 a) { return 0.2126f * a.x + 0.7152f * a.y + 0.0722f * a.z; }
 QFN float vget(vec3 a, int i) { return i == 0 ? a.x : (i == 1 ? a.y : a.z); }
 QFN int visfinite(vec3 a) {

@@ -9,6 +9,8 @@
 
 typedef struct {
   vec3 p;      /* hit point */
+  float p_err; /* bound on p's distance from the triangle's plane beyond what
+                  offset_ray_origin covers (intersect.h, tri_hit_point) */
   vec3 ng;     /* geometric normal, unit, front side of the triangle's winding */
   vec3 ns;     /* shading normal, unit, on the same side as ng */
   float tu, tv; /* texture coordinates (or barycentrics when the mesh has none) */
@@ -29,9 +31,8 @@ QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
   vec3 p0 = v3ga(tv->p0), p1 = v3ga(tv->p1), p2 = v3ga(tv->p2);
   vec3 ng = vnormalize(vcross(vsub(p1, p0), vsub(p2, p0)));
   float w = 1.0f - h.u - h.v;
-  /* The hit point from the barycentrics, not o + t d, whose error grows with
-   * the distance travelled: offset_ray_origin relies on it (intersect.h). */
-  sh.p = vadd(vadd(vscale(p0, w), vscale(p1, h.u)), vscale(p2, h.v));
+  /* From the barycentrics, or o + t d where the vertices are far (intersect.h, tri_hit_point). */
+  sh.p = tri_hit_point(tv, o, d, h.t, h.u, h.v, &sh.p_err);
   sh.ng = ng;
   sh.ns = ng;
   if (ts->flags & TRI_HAS_NORMALS) {
@@ -49,6 +50,11 @@ QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
     sh.tv = h.v;
   }
   return sh;
+}
+
+/* The origin of a ray leaving the surface at sh in direction dir. */
+QFN vec3 spawn_ray_origin(const SceneView* s, const SurfaceHit* sh, vec3 dir) {
+  return offset_ray_origin_err(sh->p, sh->p_err, sh->ng, dir, s->p->ray_eps);
 }
 
 /* Diffuse albedo at a point: constant, solid 3D checkerboard, or image texture (nearest texel). */

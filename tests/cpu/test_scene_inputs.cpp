@@ -171,24 +171,33 @@ TEST(SceneInputs, HugeTrianglesKeepTheirAreaAndNormal) {
   for (size_t k = 3; k < 5; ++k) EXPECT_NEAR(sc.shade[k].area / 5e19, 1.0, 1e-6) << k;
 }
 
-// A ground quad of half-size 1e7 m under a 1 m sphere: float32 cannot place
-// the sphere's shadow on it (hit points on the quad are good to ~1 m): said at
-// load time. The same scene with a 1e2 m quad, and every shipped scene, says nothing.
+// Where float32 cannot resolve a scene, it is said at load time. A ground
+// quad of half-size 1e7 m or 1e9 m under a 1 m sphere is resolved (flat along
+// y: tests/render/test_extremes.cpp, Extremes.HugeGroundPlaneKeepsTheShadow):
+// nothing is said. The same quad tilted by 0.1 places its plane near the
+// sphere only to ulps of 1e7, and a 1 m sphere at x = 1e7 is itself resolved
+// to about 1 m: both are said. The 1e2 m quad, and every shipped scene, say nothing.
 TEST(SceneInputs, SceneBeyondFloatPrecisionIsSaidAtLoadTime) {
   Scratch s;
-  auto ground = [&](const char* half) {
-    return load_scene(s.write(std::string("ground") + half + ".json", R"({
+  auto ground = [&](const std::string& name, const std::string& u, const std::string& centre) {
+    return load_scene(s.write("ground" + name + ".json", R"({
       "camera": {"position": [0, 3, -4], "look_at": [0, 0.5, 0]},
       "materials": {"grey": {"diffuse": [0.5, 0.5, 0.5]}},
-      "objects": [{"shape": "quad", "center": [0, 0, 0], "u": [)" + std::string(half) + R"(, 0, 0], "v": [0, 0, )" + half + R"(], "material": "grey"},
-                  {"shape": "sphere", "center": [0, 1, 0], "radius": 1, "material": "grey"}],
+      "objects": [{"shape": "quad", "center": [0, 0, 0], "u": [)" + u + R"(], "v": [0, 0, 1e7], "material": "grey"},
+                  {"shape": "sphere", "center": [)" + centre + R"(], "radius": 1, "material": "grey"}],
       "lights": [{"type": "point", "position": [0.5, 6, 0.3], "intensity": [20, 20, 20]}]})"));
   };
-  Scene big = ground("1e7");
-  ASSERT_EQ(big.warnings.size(), 1u);
-  EXPECT_TRUE(contains(big.warnings[0], "/objects/1 is 2 across, but /objects/0 reaches coordinate 1e+07")) << big.warnings[0];
-  EXPECT_TRUE(contains(big.warnings[0], "float32 resolves about 1.192093")) << big.warnings[0];
-  EXPECT_TRUE(ground("1e2").warnings.empty());
+  EXPECT_TRUE(ground("1e7", "1e7, 0, 0", "0, 1, 0").warnings.empty());
+  EXPECT_TRUE(ground("1e9", "1e9, 0, 0", "0, 1, 0").warnings.empty());
+  EXPECT_TRUE(ground("1e2", "1e2, 0, 0", "0, 1, 0").warnings.empty());
+  Scene tilted = ground("tilted", "1e7, 1e6, 0", "0, 1, 0");
+  ASSERT_EQ(tilted.warnings.size(), 1u);
+  EXPECT_TRUE(contains(tilted.warnings[0], "/objects/1 is 2 across, but /objects/0 reaches coordinate 1e+07 with "
+                                           "triangles not flat along an axis")) << tilted.warnings[0];
+  EXPECT_TRUE(contains(tilted.warnings[0], "float32 resolves about 1.192093")) << tilted.warnings[0];
+  Scene away = ground("away", "1e7, 0, 0", "1e7, 1, 0");
+  ASSERT_EQ(away.warnings.size(), 1u);
+  EXPECT_TRUE(contains(away.warnings[0], "/objects/1 is 2 across at coordinate 1e+07")) << away.warnings[0];
   for (const auto& f : fs::directory_iterator(std::string(QUASAR_SOURCE_DIR) + "/scenes"))
     if (f.path().extension() == ".json") {
       Scene sc = load_scene(f.path().string());

@@ -149,3 +149,49 @@ TEST(Extremes, OpticallyThinAndThickMedia) {
 }
 
 }  // namespace quasar::test
+
+namespace quasar::test {
+
+// A 1 m sphere on a ground quad of half-size `half` (flat along y), lit by a
+// point light: the sphere's shadow falls on the quad beside it.
+static Scene ground_and_sphere(const char* half) {
+  char json[1024];
+  std::snprintf(json, sizeof json, R"({
+    "camera": {"position": [0, 4, -6], "look_at": [-0.8, 0.3, 0], "fov": 45, "resolution": [32, 32]},
+    "materials": {"grey": {"diffuse": [0.5, 0.5, 0.5]}},
+    "objects": [{"shape": "quad", "center": [0, 0, 0], "u": [%s, 0, 0], "v": [0, 0, %s], "material": "grey"},
+                {"shape": "sphere", "center": [0, 1, 0], "radius": 1, "subdivisions": 3, "material": "grey"}],
+    "lights": [{"type": "point", "position": [3, 5, -1], "intensity": [40, 40, 40]}]
+  })", half, half);
+  return load_scene_from_string(json, std::string("ground_") + half + ".json", ".");
+}
+
+// Issue 14, item 4: a huge ground plane under a small object renders like a
+// small one. The view (the sphere, its shadow and the ground to 27 m) is the
+// same for half-sizes 1e2, 1e7 and 1e9 m; the ground beyond 100 m adds under
+// 1e-4 of the light. Before the fix the 1e7 m quad lost the shadow (hit points
+// interpolated from vertices 1e7 m away were ~1 m off, and 15 % of the shadow
+// rays leaving it hit it again) and the 1e9 m quad was not hit at all.
+TEST(Extremes, HugeGroundPlaneKeepsTheShadow) {
+  RenderOptions pt;
+  pt.method = Method::PathTrace;
+  pt.seed = render_seed(51);
+  pt.spp_per_pass = 16;
+  PassSet ref = render_passes(ground_and_sphere("1e2"), pt, 8, 32, 32);
+  expect_finite(ref);
+  for (const char* half : {"1e7", "1e9"}) {
+    pt.seed = render_seed(52);
+    PassSet big = render_passes(ground_and_sphere(half), pt, 8, 32, 32);
+    expect_finite(big);
+    BlockComparison c = compare_blocks(big, ref, 4);
+    std::printf("ground half-size %s against 1e2: max|z| %.2f over %d blocks (bound %.2f), relMSE %.2e (noise %.2e), "
+                "mean ratio %.4f\n  largest:%s\n",
+                half, c.max_abs_z, c.blocks, z_bound(c.blocks), c.rel_mse, c.noise_rel_mse, c.mean_ratio,
+                c.worst.c_str());
+    EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << half;
+    EXPECT_LT(c.rel_mse, 1.5 * c.noise_rel_mse + 3e-4) << half;
+    EXPECT_NEAR(c.mean_ratio, 1.0, 0.02) << half;
+  }
+}
+
+}  // namespace quasar::test
