@@ -13,11 +13,11 @@
  *    double-precision re-evaluation of edge functions that come out exactly zero
  *    is left out (no double on the device); it only sharpens which triangle wins
  *    a tie, the edge functions of a shared edge are still exact negatives of each
- *    other, so watertightness holds without it. The distance t comes from the
- *    plane of the translated vertices, not from Woop's T / det (see
- *    tri_intersect_pre): exact to ulps of the distance to the plane even for a
- *    triangle whose vertices lie 1e7 times farther away than the hit (a huge
- *    axis-aligned ground quad), which T / det is not.
+ *    other, so watertightness holds without it. Where a triangle's vertices lie much
+ *    farther from the ray origin than its plane (a huge ground quad), the
+ *    distance t comes from the plane, not from Woop's T / det
+ *    (tri_intersect_pre): good to ulps of t, where T / det errs by ulps of
+ *    the far vertices' coordinates.
  *  - Boxes: the slab test with the exit distance scaled up (pbrt-v4,
  *    Bounds3::IntersectP, uses 1 + 2 gamma(3)), which makes it conservative
  *    against the rounding of t = (b - o) * (1/d): with eps = 2^-24, the
@@ -67,6 +67,11 @@
  * +-RAY_INV_BIG (a finite stand-in for 1/0, as Embree's rcp_safe does). */
 #define RAY_INV_SMALL 1.0e-20f
 #define RAY_INV_BIG 1.0e20f
+/* tri_intersect_pre takes t from the triangle's plane where that bound is
+ * this many times below Woop's. */
+#ifndef TRI_PLANE_MARGIN
+#define TRI_PLANE_MARGIN 0.25f
+#endif
 
 typedef struct {
   float t, u, v; /* p = (1-u-v) p0 + u p1 + v p2 */
@@ -132,9 +137,12 @@ QFN int tri_intersect_pre(const RayPre* r, QG const TriVerts* tri, float tmax, f
                           float* v_out) {
   /* Vertices relative to the origin (computed per vertex, independent of the
    * triangle: this is what makes shared edges agree bit for bit). */
-  float akx = tri->p0[r->kx] - r->okx, aky = tri->p0[r->ky] - r->oky, akz = tri->p0[r->kz] - r->okz;
-  float bkx = tri->p1[r->kx] - r->okx, bky = tri->p1[r->ky] - r->oky, bkz = tri->p1[r->kz] - r->okz;
-  float ckx = tri->p2[r->kx] - r->okx, cky = tri->p2[r->ky] - r->oky, ckz = tri->p2[r->kz] - r->okz;
+  float p0x = tri->p0[r->kx], p0y = tri->p0[r->ky], p0z = tri->p0[r->kz];
+  float p1x = tri->p1[r->kx], p1y = tri->p1[r->ky], p1z = tri->p1[r->kz];
+  float p2x = tri->p2[r->kx], p2y = tri->p2[r->ky], p2z = tri->p2[r->kz];
+  float akx = p0x - r->okx, aky = p0y - r->oky, akz = p0z - r->okz;
+  float bkx = p1x - r->okx, bky = p1y - r->oky, bkz = p1z - r->okz;
+  float ckx = p2x - r->okx, cky = p2y - r->oky, ckz = p2z - r->okz;
   /* Shear and scale into ray space (eq. 6). */
   float Ax = akx - r->sx * akz, Ay = aky - r->sy * akz;
   float Bx = bkx - r->sx * bkz, By = bky - r->sy * bkz;
@@ -146,28 +154,42 @@ QFN int tri_intersect_pre(const RayPre* r, QG const TriVerts* tri, float tmax, f
   if ((U < 0.0f || V < 0.0f || W < 0.0f) && (U > 0.0f || V > 0.0f || W > 0.0f)) return 0;
   float det = U + V + W;
   if (det == 0.0f) return 0;
-  /* The distance from the plane of the translated (not sheared) vertices:
-   * t = n . a / n . d with n = (b - a) x (c - a), in the permuted frame, where
-   * n . d = d[kz] (n . (sx, sy, 1)). Not Woop's T = sum of the edge functions
-   * times the sheared z: for a triangle whose vertices lie far from the ray
-   * origin (a ground quad of half-size 1e7 m seen from 5 m), the shear mixes
-   * their large in-plane coordinates into the other two (A = a - s a_z), and
-   * T / det, a sum of terms of size |a| that cancel to t, is off by ulps of
-   * |a| (1 m at 1e7 m): shadow rays leaving the quad at a shallow angle hit
-   * it again. Here the translation p - o is exact along a coordinate axis the
-   * triangle is flat in (its coordinates are all close to the origin's), the
-   * edges and so n keep exact zeros there, and t errs by ulps of the distance
-   * to the plane. The edge functions still decide hit or miss, so
-   * watertightness is unchanged. */
-  float e1x = bkx - akx, e1y = bky - aky, e1z = bkz - akz;
-  float e2x = ckx - akx, e2y = cky - aky, e2z = ckz - akz;
+  float T = U * (r->sz * akz) + V * (r->sz * bkz) + W * (r->sz * ckz);
+  /* t = T / det (Woop et al.) interpolates the vertices' sheared z with the
+   * barycentrics: its error is a few ulps of the largest coordinate of the
+   * translated vertices, M below, whatever the angle. For a triangle whose
+   * vertices lie far from the ray origin compared with the hit (a ground quad
+   * of half-size 1e7 m seen from 5 m) that is far too much (1 m at 1e7 m:
+   * shadow rays leaving the quad hit it again, and the shear A = a - s a_z
+   * mixes its large in-plane coordinates into the other two). The distance
+   * from the triangle's plane, t = n . a / n . d with n = (p1 - p0) x (p2 - p0)
+   * and a = p0 - o, errs instead by ulps of sum |n_i a_i| / |n . d|: along a
+   * coordinate axis the triangle is flat in, n keeps exact zeros and the
+   * translation is exact to ulps of the distance to the plane, so t is good to
+   * ulps of itself however far the vertices are. It is taken where its bound
+   * is below Woop's by TRI_PLANE_MARGIN: a huge flat quad, not a small
+   * triangle seen from afar, whose translation errs by ulps of |a| in every
+   * coordinate and whose n . a then cancels at grazing angles. It divides by
+   * n . d, not by det: for a small triangle seen from afar the sheared
+   * coordinates, and so det, err by ulps of |a| (relative 1e-4 for a triangle
+   * 1e-4 of its distance), which Woop's T shares and cancels but n . a does not. The edges come from the untranslated vertices,
+   * which carry no rounding of p - o. The edge functions still decide hit or
+   * miss, so watertightness is unchanged. */
+  float e1x = p1x - p0x, e1y = p1y - p0y, e1z = p1z - p0z;
+  float e2x = p2x - p0x, e2y = p2y - p0y, e2z = p2z - p0z;
   float nx = e1y * e2z - e1z * e2y, ny = e1z * e2x - e1x * e2z, nz = e1x * e2y - e1y * e2x;
-  float tn = (nx * akx + ny * aky + nz * akz) * r->sz;
-  float td = nx * r->sx + ny * r->sy + nz;
-  if (td == 0.0f) return 0;
-  /* Sign test before the division (t must be > 0). */
-  if (td < 0.0f ? (tn >= 0.0f) : (tn <= 0.0f)) return 0;
-  float t = tn / td;
+  float na_x = nx * akx, na_y = ny * aky, na_z = nz * akz;
+  float M = qmax(qmax(qmax(fabs(akx), fabs(aky)), qmax(fabs(akz), fabs(bkx))),
+                 qmax(qmax(fabs(bky), fabs(bkz)), qmax(qmax(fabs(ckx), fabs(cky)), fabs(ckz))));
+  float td = nx * r->sx + ny * r->sy + nz; /* n . d / d[kz] */
+  float D = det;
+  if (TRI_PLANE_MARGIN * (fabs(na_x) + fabs(na_y) + fabs(na_z)) < M * fabs(td)) {
+    T = (na_x + na_y + na_z) * r->sz;
+    D = td;
+  }
+  /* Sign test on T before the division (t must be > 0). */
+  if (D < 0.0f ? (T >= 0.0f) : (T <= 0.0f)) return 0;
+  float t = T / D;
   if (!(t > 0.0f && t <= tmax)) return 0;
   float rcp = 1.0f / det;
   *t_out = t;

@@ -180,7 +180,7 @@ TEST(Extremes, HugeGroundPlaneKeepsTheShadow) {
   PassSet ref = render_passes(ground_and_sphere("1e2"), pt, 8, 32, 32);
   expect_finite(ref);
   for (const char* half : {"1e7", "1e9"}) {
-    pt.seed = render_seed(52);
+    pt.seed = render_seed(51) + 1;  // independent of the reference
     PassSet big = render_passes(ground_and_sphere(half), pt, 8, 32, 32);
     expect_finite(big);
     BlockComparison c = compare_blocks(big, ref, 4);
