@@ -13,11 +13,11 @@
  *    double-precision re-evaluation of edge functions that come out exactly zero
  *    is left out (no double on the device); it only sharpens which triangle wins
  *    a tie, the edge functions of a shared edge are still exact negatives of each
- *    other, so watertightness holds without it. Where a triangle's vertices lie much
- *    farther from the ray origin than its plane (a huge ground quad), the
- *    distance t comes from the plane, not from Woop's T / det
- *    (tri_intersect_pre): good to ulps of t, where T / det errs by ulps of
- *    the far vertices' coordinates.
+ *    other, so watertightness holds without it. A triangle flat along a coordinate
+ *    axis (box faces, quads, ground planes) has its distance t from that axis
+ *    alone, not from Woop's T / det (tri_intersect_pre): good to ulps of t,
+ *    where T / det errs by ulps of the vertices' coordinates relative to the
+ *    origin, 1 m for a ground quad of half-size 1e7 m.
  *  - Boxes: the slab test with the exit distance scaled up (pbrt-v4,
  *    Bounds3::IntersectP, uses 1 + 2 gamma(3)), which makes it conservative
  *    against the rounding of t = (b - o) * (1/d): with eps = 2^-24, the
@@ -67,11 +67,6 @@
  * +-RAY_INV_BIG (a finite stand-in for 1/0, as Embree's rcp_safe does). */
 #define RAY_INV_SMALL 1.0e-20f
 #define RAY_INV_BIG 1.0e20f
-/* tri_intersect_pre takes t from the triangle's plane where that bound is
- * this many times below Woop's. */
-#ifndef TRI_PLANE_MARGIN
-#define TRI_PLANE_MARGIN 0.25f
-#endif
 
 typedef struct {
   float t, u, v; /* p = (1-u-v) p0 + u p1 + v p2 */
@@ -88,6 +83,7 @@ typedef struct {
   int kx, ky, kz;      /* Woop et al. 2013, section 3: kz = dominant axis of d */
   float sx, sy, sz;    /* shear constants (eq. 4-5) */
   float okx, oky, okz; /* origin permuted by (kx, ky, kz) */
+  float ikx, iky;      /* safe reciprocals of d[kx], d[ky] (triangles flat along kx, ky) */
 } RayPre;
 
 QFN float ray_safe_inv(float d) {
@@ -127,6 +123,8 @@ QFN RayPre ray_prepare(vec3 o, vec3 d) {
   r.okx = vget(o, kx);
   r.oky = vget(o, ky);
   r.okz = vget(o, kz);
+  r.ikx = ray_safe_inv(vget(d, kx));
+  r.iky = ray_safe_inv(vget(d, ky));
   return r;
 }
 
@@ -154,42 +152,32 @@ QFN int tri_intersect_pre(const RayPre* r, QG const TriVerts* tri, float tmax, f
   if ((U < 0.0f || V < 0.0f || W < 0.0f) && (U > 0.0f || V > 0.0f || W > 0.0f)) return 0;
   float det = U + V + W;
   if (det == 0.0f) return 0;
-  float T = U * (r->sz * akz) + V * (r->sz * bkz) + W * (r->sz * ckz);
-  /* t = T / det (Woop et al.) interpolates the vertices' sheared z with the
-   * barycentrics: its error is a few ulps of the largest coordinate of the
-   * translated vertices, M below, whatever the angle. For a triangle whose
-   * vertices lie far from the ray origin compared with the hit (a ground quad
-   * of half-size 1e7 m seen from 5 m) that is far too much (1 m at 1e7 m:
-   * shadow rays leaving the quad hit it again, and the shear A = a - s a_z
-   * mixes its large in-plane coordinates into the other two). The distance
-   * from the triangle's plane, t = n . a / n . d with n = (p1 - p0) x (p2 - p0)
-   * and a = p0 - o, errs instead by ulps of sum |n_i a_i| / |n . d|: along a
-   * coordinate axis the triangle is flat in, n keeps exact zeros and the
-   * translation is exact to ulps of the distance to the plane, so t is good to
-   * ulps of itself however far the vertices are. It is taken where its bound
-   * is below Woop's by TRI_PLANE_MARGIN: a huge flat quad, not a small
-   * triangle seen from afar, whose translation errs by ulps of |a| in every
-   * coordinate and whose n . a then cancels at grazing angles. It divides by
-   * n . d, not by det: for a small triangle seen from afar the sheared
-   * coordinates, and so det, err by ulps of |a| (relative 1e-4 for a triangle
-   * 1e-4 of its distance), which Woop's T shares and cancels but n . a does not. The edges come from the untranslated vertices,
-   * which carry no rounding of p - o. The edge functions still decide hit or
+  /* The distance t. Woop et al.'s T / det interpolates the vertices' sheared
+   * z with the barycentrics: it errs by ulps of the largest coordinate of the
+   * translated vertices, whatever the hit. For a triangle whose vertices lie
+   * far from the ray origin compared with the hit (a ground quad of half-size
+   * 1e7 m seen from 5 m) that is far too much: 1 m at 1e7 m, and a shadow ray
+   * leaving the quad hits it again (the shear A = a - s a_z mixes the large
+   * in-plane coordinates into the other two). A triangle flat along a
+   * coordinate axis (its three vertices share that coordinate exactly, as
+   * the faces of boxes, quads and ground planes do) has t from that axis
+   * alone, (p0 - o)[axis] / d[axis]: two roundings of t itself, however far
+   * its vertices reach. Only the comparisons are added to the traversal, and
+   * only for rays inside the triangle; the edge functions still decide hit or
    * miss, so watertightness is unchanged. */
-  float e1x = p1x - p0x, e1y = p1y - p0y, e1z = p1z - p0z;
-  float e2x = p2x - p0x, e2y = p2y - p0y, e2z = p2z - p0z;
-  float nx = e1y * e2z - e1z * e2y, ny = e1z * e2x - e1x * e2z, nz = e1x * e2y - e1y * e2x;
-  float na_x = nx * akx, na_y = ny * aky, na_z = nz * akz;
-  float M = qmax(qmax(qmax(fabs(akx), fabs(aky)), qmax(fabs(akz), fabs(bkx))),
-                 qmax(qmax(fabs(bky), fabs(bkz)), qmax(qmax(fabs(ckx), fabs(cky)), fabs(ckz))));
-  float td = nx * r->sx + ny * r->sy + nz; /* n . d / d[kz] */
-  float D = det;
-  if (TRI_PLANE_MARGIN * (fabs(na_x) + fabs(na_y) + fabs(na_z)) < M * fabs(td)) {
-    T = (na_x + na_y + na_z) * r->sz;
-    D = td;
+  float t;
+  if (p0z == p1z && p0z == p2z) {
+    t = akz * r->sz;
+  } else if (p0x == p1x && p0x == p2x) {
+    t = akx * r->ikx;
+  } else if (p0y == p1y && p0y == p2y) {
+    t = aky * r->iky;
+  } else {
+    float T = U * (r->sz * akz) + V * (r->sz * bkz) + W * (r->sz * ckz);
+    /* Sign test on T before the division (t must be > 0). */
+    if (det < 0.0f ? (T >= 0.0f) : (T <= 0.0f)) return 0;
+    t = T * (1.0f / det);
   }
-  /* Sign test on T before the division (t must be > 0). */
-  if (D < 0.0f ? (T >= 0.0f) : (T <= 0.0f)) return 0;
-  float t = T / D;
   if (!(t > 0.0f && t <= tmax)) return 0;
   float rcp = 1.0f / det;
   *t_out = t;
@@ -361,9 +349,10 @@ QFN vec3 offset_ray_origin_err(vec3 p, float err, vec3 ng, vec3 dir, float scale
  *    quad of half-size 1e7 m: a 1 m sphere's shadow is lost), while o + t d
  *    errs by ulps of |o| + t. Its distance from the plane is bounded as in
  *    pbrt-v4 (book, 6.8.5-6.8.6): the rounding of o + t d (gamma(2) per
- *    coordinate) and that of t (tri_intersect_pre: the translation p0 - o and
- *    the products of n . a, gamma(5) in each term |n_i a_i|), summed along the
- *    normal; with margin, gamma(8) on every term. */
+ *    coordinate) and that of t (tri_intersect_pre: ulps of (p0 - o)[axis] for a
+ *    triangle flat along that axis, of the translated vertices' largest
+ *    coordinate otherwise; both within gamma(8) sum |n_i a_i| / |n|), summed
+ *    along the normal; with margin, gamma(8) on every term. */
 #define HIT_POINT_FAR_RATIO 16.0f
 #define HIT_POINT_GAMMA8 (8.0f * 5.9604645e-8f / (1.0f - 8.0f * 5.9604645e-8f))
 QFN vec3 tri_hit_point(QG const TriVerts* tv, vec3 o, vec3 d, float t, float u, float v, float* plane_err) {
