@@ -341,10 +341,10 @@ ObjectExtent object_extent(const std::vector<float>& tri_pos, size_t first, cons
 // rounding. Near a small object, a far-reaching triangle is resolved as well
 // as the small object's own coordinates allow when it is flat along an axis
 // (a ground quad of half-size 1e7 m or 1e9 m under a 1 m sphere: the distance
-// along a ray comes from its plane, exact in that axis, and the hit point from
-// o + t d: intersect.h, tri_intersect_pre and tri_hit_point); a tilted one
-// still places its plane near the small object only to ulps of its own far
-// coordinates (issue 14, item 4). Said at load time, not rendered silently.
+// along a ray comes from that axis alone, and the hit point from o + t d:
+// intersect.h, tri_intersect_pre and tri_hit_point); a tilted one still places
+// its plane near the small object only to ulps of its own far coordinates
+// (issue 14, item 4). Said at load time, not rendered silently.
 void warn_about_float_precision(const std::vector<ObjectExtent>& extents, Scene& scene) {
   const ObjectExtent* small = nullptr;
   for (const ObjectExtent& e : extents)

@@ -169,9 +169,10 @@ static Scene ground_and_sphere(const char* half) {
 // Issue 14, item 4: a huge ground plane under a small object renders like a
 // small one. The view (the sphere, its shadow and the ground to 27 m) is the
 // same for half-sizes 1e2, 1e7 and 1e9 m; the ground beyond 100 m adds under
-// 1e-4 of the light. Before the fix the 1e7 m quad lost the shadow (hit points
-// interpolated from vertices 1e7 m away were ~1 m off, and 15 % of the shadow
-// rays leaving it hit it again) and the 1e9 m quad was not hit at all.
+// 1e-4 of the light. With the kernels before the fix, max |z| was 86.9 at
+// 1e7 m (hit points interpolated from vertices 1e7 m away were ~1 m off, and
+// about 1 in 7 shadow rays leaving the quad hit it again) and 1266 at 1e9 m
+// (camera rays missed the quad); now both are about 3.6 (bound 4.3).
 TEST(Extremes, HugeGroundPlaneKeepsTheShadow) {
   RenderOptions pt;
   pt.method = Method::PathTrace;
