@@ -13,7 +13,11 @@
  *    double-precision re-evaluation of edge functions that come out exactly zero
  *    is left out (no double on the device); it only sharpens which triangle wins
  *    a tie, the edge functions of a shared edge are still exact negatives of each
- *    other, so watertightness holds without it.
+ *    other, so watertightness holds without it. A triangle flat along a coordinate
+ *    axis (box faces, quads, ground planes) has its distance t from that axis
+ *    alone, not from Woop's T / det (tri_intersect_pre): good to ulps of t,
+ *    where T / det errs by ulps of the vertices' coordinates relative to the
+ *    origin, 1 m for a ground quad of half-size 1e7 m.
  *  - Boxes: the slab test with the exit distance scaled up (pbrt-v4,
  *    Bounds3::IntersectP, uses 1 + 2 gamma(3)), which makes it conservative
  *    against the rounding of t = (b - o) * (1/d): with eps = 2^-24, the
@@ -33,7 +37,11 @@
  *    with -cl-fast-relaxed-math (finite-only maths); callers pass a finite tmax
  *    such as Q_BIG.
  *  - Scale: products (b - o) * RAY_INV_BIG stay finite while scene coordinates
- *    stay below about 1e18 in magnitude.
+ *    stay below about 1e18 in magnitude; the triangle test's n . a, of size
+ *    |p - o|^3, while they stay below about 1e12.
+ *  - Hit points: tri_hit_point (the barycentric point, or o + t d with an
+ *    error bound where the vertices are far from the hit), spawned rays from
+ *    offset_ray_origin_err.
  *
  * Stack bound (BVH_STACK_SIZE): at each node traversal pushes the (at most
  * four) inner children the ray enters and pops the nearest to visit next, so
@@ -75,6 +83,7 @@ typedef struct {
   int kx, ky, kz;      /* Woop et al. 2013, section 3: kz = dominant axis of d */
   float sx, sy, sz;    /* shear constants (eq. 4-5) */
   float okx, oky, okz; /* origin permuted by (kx, ky, kz) */
+  float ikx, iky;      /* safe reciprocals of d[kx], d[ky] (triangles flat along kx, ky) */
 } RayPre;
 
 QFN float ray_safe_inv(float d) {
@@ -114,6 +123,8 @@ QFN RayPre ray_prepare(vec3 o, vec3 d) {
   r.okx = vget(o, kx);
   r.oky = vget(o, ky);
   r.okz = vget(o, kz);
+  r.ikx = ray_safe_inv(vget(d, kx));
+  r.iky = ray_safe_inv(vget(d, ky));
   return r;
 }
 
@@ -124,9 +135,12 @@ QFN int tri_intersect_pre(const RayPre* r, QG const TriVerts* tri, float tmax, f
                           float* v_out) {
   /* Vertices relative to the origin (computed per vertex, independent of the
    * triangle: this is what makes shared edges agree bit for bit). */
-  float akx = tri->p0[r->kx] - r->okx, aky = tri->p0[r->ky] - r->oky, akz = tri->p0[r->kz] - r->okz;
-  float bkx = tri->p1[r->kx] - r->okx, bky = tri->p1[r->ky] - r->oky, bkz = tri->p1[r->kz] - r->okz;
-  float ckx = tri->p2[r->kx] - r->okx, cky = tri->p2[r->ky] - r->oky, ckz = tri->p2[r->kz] - r->okz;
+  float p0x = tri->p0[r->kx], p0y = tri->p0[r->ky], p0z = tri->p0[r->kz];
+  float p1x = tri->p1[r->kx], p1y = tri->p1[r->ky], p1z = tri->p1[r->kz];
+  float p2x = tri->p2[r->kx], p2y = tri->p2[r->ky], p2z = tri->p2[r->kz];
+  float akx = p0x - r->okx, aky = p0y - r->oky, akz = p0z - r->okz;
+  float bkx = p1x - r->okx, bky = p1y - r->oky, bkz = p1z - r->okz;
+  float ckx = p2x - r->okx, cky = p2y - r->oky, ckz = p2z - r->okz;
   /* Shear and scale into ray space (eq. 6). */
   float Ax = akx - r->sx * akz, Ay = aky - r->sy * akz;
   float Bx = bkx - r->sx * bkz, By = bky - r->sy * bkz;
@@ -138,12 +152,34 @@ QFN int tri_intersect_pre(const RayPre* r, QG const TriVerts* tri, float tmax, f
   if ((U < 0.0f || V < 0.0f || W < 0.0f) && (U > 0.0f || V > 0.0f || W > 0.0f)) return 0;
   float det = U + V + W;
   if (det == 0.0f) return 0;
-  float T = U * (r->sz * akz) + V * (r->sz * bkz) + W * (r->sz * ckz);
-  /* Sign test on T before the division (t must be > 0). */
-  if (det < 0.0f ? (T >= 0.0f) : (T <= 0.0f)) return 0;
-  float rcp = 1.0f / det;
-  float t = T * rcp;
+  /* The distance t. Woop et al.'s T / det interpolates the vertices' sheared
+   * z with the barycentrics: it errs by ulps of the largest coordinate of the
+   * translated vertices, whatever the hit. For a triangle whose vertices lie
+   * far from the ray origin compared with the hit (a ground quad of half-size
+   * 1e7 m seen from 5 m) that is far too much: 1 m at 1e7 m, and a shadow ray
+   * leaving the quad hits it again (the shear A = a - s a_z mixes the large
+   * in-plane coordinates into the other two). A triangle flat along a
+   * coordinate axis (its three vertices share that coordinate exactly, as
+   * the faces of boxes, quads and ground planes do) has t from that axis
+   * alone, (p0 - o)[axis] / d[axis]: two roundings of t itself, however far
+   * its vertices reach. Only the comparisons are added to the traversal, and
+   * only for rays inside the triangle; the edge functions still decide hit or
+   * miss, so watertightness is unchanged. */
+  float t;
+  if (p0z == p1z && p0z == p2z) {
+    t = akz * r->sz;
+  } else if (p0x == p1x && p0x == p2x) {
+    t = akx * r->ikx;
+  } else if (p0y == p1y && p0y == p2y) {
+    t = aky * r->iky;
+  } else {
+    float T = U * (r->sz * akz) + V * (r->sz * bkz) + W * (r->sz * ckz);
+    /* Sign test on T before the division (t must be > 0). */
+    if (det < 0.0f ? (T >= 0.0f) : (T <= 0.0f)) return 0;
+    t = T * (1.0f / det);
+  }
   if (!(t > 0.0f && t <= tmax)) return 0;
+  float rcp = 1.0f / det;
   *t_out = t;
   *u_out = V * rcp;
   *v_out = W * rcp;
@@ -259,7 +295,8 @@ QFN int bvh_occluded(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, v
  * Avoiding Self-Intersection", Ray Tracing Gems (2019), ch. 6, listing 6-1.
  * p must be the hit point interpolated from the triangle's vertices with the
  * barycentrics (p = (1-u-v) p0 + u p1 + v p2), not o + t d, whose error grows
- * with the distance travelled. ng is the geometric normal (any length, either
+ * with the distance travelled; a point o + t d goes through
+ * offset_ray_origin_err with its error bound (tri_hit_point). ng is the geometric normal (any length, either
  * orientation); the point moves to the side of the surface dir points into:
  * by 256 ulps per unit of normal component in integer steps, or, for
  * coordinates within 1/32 of zero where ulps become too small, by a fixed
@@ -287,5 +324,51 @@ QFN vec3 offset_ray_origin_scaled(vec3 p, vec3 ng, vec3 dir, float scale) {
             offset_coord_scaled(p.z, n.z, scale));
 }
 QFN vec3 offset_ray_origin(vec3 p, vec3 ng, vec3 dir) { return offset_ray_origin_scaled(p, ng, dir, 1.0f); }
+
+/* A spawn point for a hit point p that may lie up to `err` off its surface's
+ * plane (tri_hit_point): p first moves err along the normal, to the side dir
+ * points into, then as offset_ray_origin_scaled. err = 0 is exactly
+ * offset_ray_origin_scaled. */
+QFN vec3 offset_ray_origin_err(vec3 p, float err, vec3 ng, vec3 dir, float scale) {
+  if (err > 0.0f) {
+    vec3 n = vnormalize(ng);
+    p = vmadd(p, n, vdot(n, dir) < 0.0f ? -err : err);
+  }
+  return offset_ray_origin_scaled(p, ng, dir, scale);
+}
+
+/* The hit point of a hit at (t, u, v) of the ray (o, d) on triangle tv, and in
+ * *plane_err a bound on its distance from the triangle's plane beyond the
+ * rounding offset_ray_origin covers.
+ *  - Usually from the barycentrics (plane_err = 0): on the triangle to a few
+ *    ulps of its coordinates, as offset_ray_origin requires.
+ *  - From o + t d where the vertices lie much farther from the origin than the
+ *    hit (HIT_POINT_FAR_RATIO): there the barycentrics, ratios of edge
+ *    functions of size |p_i - o|^2, err by ulps of |p_i - o|, and the
+ *    interpolated point moves along the surface by as much (1 m on a ground
+ *    quad of half-size 1e7 m: a 1 m sphere's shadow is lost), while o + t d
+ *    errs by ulps of |o| + t. Its distance from the plane is bounded as in
+ *    pbrt-v4 (book, 6.8.5-6.8.6): the rounding of o + t d (gamma(2) per
+ *    coordinate) and that of t (tri_intersect_pre: ulps of (p0 - o)[axis] for a
+ *    triangle flat along that axis, of the translated vertices' largest
+ *    coordinate otherwise; both within gamma(8) sum |n_i a_i| / |n|), summed
+ *    along the normal; with margin, gamma(8) on every term. */
+#define HIT_POINT_FAR_RATIO 16.0f
+#define HIT_POINT_GAMMA8 (8.0f * 5.9604645e-8f / (1.0f - 8.0f * 5.9604645e-8f))
+QFN vec3 tri_hit_point(QG const TriVerts* tv, vec3 o, vec3 d, float t, float u, float v, float* plane_err) {
+  vec3 p0 = v3ga(tv->p0), p1 = v3ga(tv->p1), p2 = v3ga(tv->p2);
+  vec3 a = vsub(p0, o), b = vsub(p1, o), c = vsub(p2, o);
+  float far = qmax(qmax(vmaxc(vabs(a)), vmaxc(vabs(b))), vmaxc(vabs(c)));
+  vec3 td = vscale(d, t);
+  *plane_err = 0.0f;
+  if (!(HIT_POINT_FAR_RATIO * vmaxc(vabs(td)) < far))
+    return vadd(vadd(vscale(p0, 1.0f - u - v), vscale(p1, u)), vscale(p2, v));
+  vec3 n = vcross(vsub(p1, p0), vsub(p2, p0));
+  float len = vlen(n);
+  vec3 an = vabs(n);
+  vec3 sum = vadd(vadd(vabs(o), vabs(td)), vabs(a));
+  if (len > 0.0f) *plane_err = HIT_POINT_GAMMA8 * vdot(an, sum) / len;
+  return vadd(o, td);
+}
 
 #endif

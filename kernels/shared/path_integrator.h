@@ -24,7 +24,7 @@ QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Fra
   if (wi_l.z <= 0.0f || vdot(ls.wi, sh->ng) <= 0.0f) return v3s(0.0f);
   vec3 fv = bsdf_eval(b, wo_l, wi_l, parts);
   if (vmaxc(fv) <= 0.0f) return v3s(0.0f);
-  vec3 o = offset_ray_origin_scaled(sh->p, sh->ng, ls.wi, s->p->ray_eps);
+  vec3 o = spawn_ray_origin(s, sh, ls.wi);
   *rays += 1; /* one shadow ray (through media: one per call, whatever its segments) */
   vec3 tr = walk_shadow(s, o, ls.wi, ls.dist * (1.0f - 1e-4f), med);
   if (!(vmaxc(tr) > 0.0f)) return v3s(0.0f);

@@ -220,7 +220,7 @@ QFN int walk_scatter(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) 
 #if QF_MEDIA
   w->med = medium_after(s, v->sh.prim, wi, w->med);
 #endif
-  w->o = offset_ray_origin_scaled(v->sh.p, v->sh.ng, wi, s->p->ray_eps);
+  w->o = spawn_ray_origin(s, &v->sh, wi);
   w->d = wi;
   return 1;
 }
