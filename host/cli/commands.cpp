@@ -43,7 +43,7 @@ CLI::Validator finite_range(double lo, double hi) {
 static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& method, std::string& variant) {
   sub->add_option("scene", o.scene, "scene file (JSON, docs/scene-format.md)")->required();
   sub->add_option("--method", method, "pt (path tracing, the reference) | standard (photon maps, BDD) | qs (quasi-specular)")
-      ->check(CLI::IsMember({"pt", "standard", "qs", "eyelight"}));
+      ->check(CLI::IsMember({"pt", "standard", "qs"}));
   sub->add_option("--bdd", o.bdd, "backward diffuse depth N (0..8)")->check(CLI::Range(0, 8));
   sub->add_option("--variant", variant, "quasi-specular variant: main (eq. 13) | alt (eq. 15)")
       ->check(CLI::IsMember({"main", "alt"}));
@@ -127,7 +127,7 @@ int cli_main(int argc, char** argv) {
     if (*render) {
       ro.method = method == "pt" ? Method::PathTrace
                   : method == "standard" ? Method::Standard
-                  : method == "qs" ? Method::QuasiSpecular : Method::EyeLight;
+                  : Method::QuasiSpecular;
       ro.variant = variant == "alt" ? Variant::Alt : Variant::Main;
       return cmd_render(ro);
     }

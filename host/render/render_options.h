@@ -5,7 +5,7 @@
 
 namespace quasar {
 
-enum class Method { PathTrace, Standard, QuasiSpecular, EyeLight };
+enum class Method { PathTrace, Standard, QuasiSpecular };
 enum class Variant { Main, Alt };
 
 const char* method_name(Method m);

@@ -32,7 +32,6 @@ const char* method_name(Method m) {
     case Method::PathTrace: return "pt";
     case Method::Standard: return "standard";
     case Method::QuasiSpecular: return "qs";
-    case Method::EyeLight: return "eyelight";
   }
   return "?";
 }
@@ -134,8 +133,7 @@ RenderParams Renderer::make_params(long long pass) const {
   p.seed = (int)opt_.seed;
   p.pass = (int)pass;
   p.method = opt_.method == Method::PathTrace ? METHOD_PT
-             : opt_.method == Method::Standard ? METHOD_STANDARD
-             : opt_.method == Method::QuasiSpecular ? METHOD_QS : METHOD_EYELIGHT;
+             : opt_.method == Method::Standard ? METHOD_STANDARD : METHOD_QS;
   p.bdd = opt_.bdd;
   p.variant = opt_.variant == Variant::Alt ? VARIANT_ALT : VARIANT_MAIN;
   p.max_depth = std::max(0, opt_.max_depth);  // -1 (unset) is resolved by the render job; here none
@@ -204,7 +202,6 @@ void Renderer::photon_pass(long long pass, PassStats& st) {
     photon_buf_ = cl_.buffer(what, (size_t)need * sizeof(Photon));
     opt_.max_stored = need;
     p.max_photons = (int)need;
-    st.photons_dropped += (long long)stored - p.max_photons;
   }
   if (!photons_.empty())
     q.enqueueReadBuffer(photon_buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());

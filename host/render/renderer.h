@@ -20,7 +20,7 @@ struct PassStats {
   long long pass = 0;
   double seconds = 0.0;         // this pass
   double photon_seconds = 0.0;  // photon tracing + tree build
-  long long photons_emitted = 0, photons_stored = 0, photons_dropped = 0;
+  long long photons_emitted = 0, photons_stored = 0;
   // Photon paths a user max_depth ended, their power in units of an emitted
   // photon's (kernels/shared/types.h, PHOTON_STAT_*), and paths that reached
   // the safety bound (kernels/shared/path_depth.h).

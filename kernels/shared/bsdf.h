@@ -61,19 +61,6 @@ typedef struct {
   int part;
 } BsdfSample;
 
-/* The Bsdf of a Material, with the diffuse albedo kd already looked up in
- * its texture by the caller. */
-QFN Bsdf bsdf_from_material(Material m, vec3 kd) {
-  Bsdf b;
-  b.kd = kd;
-  b.ks = v3a(m.ks);
-  b.n = m.phong_n;
-  b.km = v3a(m.km);
-  b.spec_kind = m.spec_kind;
-  b.ior = m.ior;
-  return b;
-}
-
 /* The max-channel albedo of one part, clamped to [0, 1]; 0 for a part the
  * material does not have. A smooth dielectric is pure (its kd, ks, km are
  * ignored) and its specular part has albedo 1: it reflects or transmits all. */

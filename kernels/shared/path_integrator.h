@@ -11,6 +11,10 @@
 #define QUASAR_PATH_INTEGRATOR_H
 #include "path_walk.h"
 
+/* A shadow ray stops this share of its length short of the sampled light
+ * point, so that it does not hit the emitter it aims at. */
+#define SHADOW_RAY_SHORTEN 1e-4f
+
 /* Next-event estimation at a surface point with BSDF b in local frame f,
  * returning f * Li * cos / pdf with the MIS weight against BSDF sampling.
  * med: the medium the point is in (-1 vacuum); with media the shadow ray
@@ -26,7 +30,7 @@ QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Fra
   if (vmaxc(fv) <= 0.0f) return v3s(0.0f);
   vec3 o = spawn_ray_origin(s, sh, ls.wi);
   *rays += 1; /* one shadow ray (through media: one per call, whatever its segments) */
-  vec3 tr = walk_shadow(s, o, ls.wi, ls.dist * (1.0f - 1e-4f), med);
+  vec3 tr = walk_shadow(s, o, ls.wi, ls.dist * (1.0f - SHADOW_RAY_SHORTEN), med);
   if (!(vmaxc(tr) > 0.0f)) return v3s(0.0f);
   float w = 1.0f;
   QG const Light* l = &s->lights[ls.light];
@@ -45,7 +49,7 @@ QFN vec3 nee_volume(const SceneView* s, vec3 x, vec3 d, int med, int use_mis, Rn
   float g = s->media[med].g;
   float ph = hg_eval(g, vdot(d, ls.wi));
   if (!(ph > 0.0f)) return v3s(0.0f);
-  vec3 tr = shadow_transmittance(s, x, ls.wi, ls.dist * (1.0f - 1e-4f), med);
+  vec3 tr = shadow_transmittance(s, x, ls.wi, ls.dist * (1.0f - SHADOW_RAY_SHORTEN), med);
   if (!(vmaxc(tr) > 0.0f)) return v3s(0.0f);
   float w = 1.0f;
   QG const Light* l = &s->lights[ls.light];

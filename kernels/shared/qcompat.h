@@ -27,7 +27,6 @@
   #define QC
   #define QSTATIC_ASSERT(name, cond) static_assert(cond, #name)
   typedef unsigned int uint;
-  typedef unsigned long ulong;
   QFN float clamp(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
   QFN int clamp(int x, int lo, int hi) { return x < lo ? lo : (x > hi ? hi : x); }
   QFN uint as_uint(float f) { uint u; memcpy(&u, &f, 4); return u; }

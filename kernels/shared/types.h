@@ -206,7 +206,6 @@ typedef struct {
   int tag_start[4];
 } RenderParams;
 
-#define METHOD_EYELIGHT 0
 #define METHOD_PT 1
 #define METHOD_STANDARD 2
 #define METHOD_QS 3
