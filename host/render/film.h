@@ -25,7 +25,7 @@ struct Film {
   long long samples = 0;    // samples per pixel accumulated (equal for every pixel)
   long long bad_samples = 0;  // non-finite samples dropped (counted, never written)
   // Camera paths that reached the safety bound (kernels/shared/path_depth.h);
-  // counted in this process, not kept in checkpoints.
+  // summed by MPI reductions, not kept in checkpoints.
   long long safety_paths = 0;
   long long passes = 0;
   // The first pass index no pass in the film has used: passes are numbered

@@ -71,6 +71,7 @@ QFN void photon_count_cut(QG uint* counter, int step, vec3 power, vec3 emitted) 
   atomic_inc(&counter[PHOTON_STAT_CUT]);
   float e = vmaxc(emitted);
   float ratio = e > 0.0f ? qmin(vmaxc(power) / e, (float)PHOTON_CUT_POWER_CLAMP) : 0.0f;
+  if (!(ratio >= 0.0f)) ratio = 0.0f; /* NaN power: a float-to-uint cast of NaN is undefined */
   atomic_add(&counter[PHOTON_STAT_CUT_POWER], (uint)(ratio * PHOTON_CUT_POWER_UNITS + 0.5f));
 }
 
