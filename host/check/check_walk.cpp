@@ -29,7 +29,7 @@
 
 #include "check/check.h"
 #include "kernels/walk_test.cl"  // the probe, compiled by g++ as the reference
-#include "render/device_scene.h"
+#include "device/device_scene.h"
 #include "scene/media.h"
 #include "scene/scene.h"
 

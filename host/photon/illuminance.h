@@ -12,7 +12,7 @@
 #include <vector>
 
 #include "kernels/shared/types.h"
-#include "render/device_scene.h"
+#include "device/device_scene.h"
 #include "scene/scene.h"
 
 namespace quasar {

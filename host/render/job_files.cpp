@@ -18,7 +18,7 @@
 
 #include "io/files.h"
 #include "render/checkpoint.h"
-#include "render/render_job.h"
+#include "render/job_output.h"
 #include "scene/scene.h"
 
 namespace quasar {

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "render/film.h"
+#include "render/job_output.h"
 #include "render/render_options.h"
 
 namespace quasar {
@@ -32,9 +33,5 @@ class RankStopped : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
-
-// The files written for `out`: the PNG beside it and the layers EXR.
-std::string png_path_for(const std::string& exr);
-std::string layers_path_for(const std::string& exr);
 
 }  // namespace quasar

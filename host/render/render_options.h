@@ -10,6 +10,10 @@ enum class Variant { Main, Alt };
 
 const char* method_name(Method m);
 
+// The one place that says which methods trace photons (a photon pass before
+// each camera pass, photon buffers, layers per component, the bias indicator).
+inline bool uses_photons(Method m) { return m == Method::Standard || m == Method::QuasiSpecular; }
+
 // Consistent photon estimates by default: the radius shrinks from
 // scene radius / kProgressiveRadiusDivisor with alpha kDefaultAlpha, so that
 // "render longer" always means "closer to the truth" (docs/choosing-settings.md:
@@ -28,7 +32,7 @@ struct RenderOptions {
   double time_s = 0.0;          // wall-clock budget (0 = use spp)
   int spp_per_pass = 1;         // camera samples per pixel per pass
   long long photons = 200000;   // photons emitted per pass
-  long long max_stored = 0;     // photon buffer capacity (0 = 4 x photons)
+  long long max_stored = 0;     // photon buffer capacity (0 = kPhotonCapacityPerEmitted x photons, photon/photon_map.h)
   uint32_t seed = 1;
   std::string device;           // index or name substring, "" = default
   std::string out = "out/render.exr";

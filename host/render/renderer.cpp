@@ -4,11 +4,10 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <functional>
 #include <cstdio>
 #include <stdexcept>
 
-#include "photon/kdtree_build.h"
-#include "photon/photon_order.h"
 #include "scene/media.h"
 
 namespace quasar {
@@ -36,8 +35,6 @@ const char* method_name(Method m) {
   return "?";
 }
 
-static bool uses_photons(Method m) { return m == Method::Standard || m == Method::QuasiSpecular; }
-
 Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
     : scene_(scene),
       camera_(scene.camera),
@@ -56,26 +53,19 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
     camera_prog_ = cl_.build("camera_trace.cl", options, &rep);
     builds_.push_back(rep);
     camera_kernel_ = cl::Kernel(camera_prog_, "camera_trace");
-    photon_prog_ = cl_.build("photon_trace.cl", options, &rep);
+    PhotonMapOptions po;
+    po.photons = opt_.photons;
+    po.capacity = opt_.max_stored;
+    po.bdd = opt_.bdd;
+    photon_map_ = std::make_unique<PhotonMap>(cl_, *dev_, options, po, &rep);
     builds_.push_back(rep);
-    photon_kernel_ = cl::Kernel(photon_prog_, "photon_trace");
-    long long cap = opt_.max_stored > 0 ? opt_.max_stored : 4 * opt_.photons;
-    char what[96];
-    std::snprintf(what, sizeof what, "photon buffer (%lld photons of %zu bytes)", cap, sizeof(Photon));
-    photon_buf_ = cl_.buffer(what, (size_t)cap * sizeof(Photon));
-    photon_count_buf_ = cl_.buffer("photon counters", PHOTON_STAT_COUNT * sizeof(cl_uint));
     if (!scene.sensors.empty()) illum_ = std::make_unique<IlluminanceMaps>(scene, *dev_);
   } else {
     camera_prog_ = cl_.build("path_trace.cl", options, &rep);
     builds_.push_back(rep);
     camera_kernel_ = cl::Kernel(camera_prog_, "path_trace");
   }
-  // An explicit work-group size: left to itself PoCL picks 4096 work-items,
-  // and their private arrays (traversal and kNN stacks) overflow its thread stack.
-  local_size_ = 64;
-  for (cl::Kernel* k : {&camera_kernel_, &photon_kernel_})
-    if ((*k)())
-      local_size_ = std::min<size_t>(local_size_, k->getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(cl_.info().device));
+  local_size_ = work_group_size(camera_kernel_, cl_);
   int pixels = film_.width * film_.height;
   tile_pixels_ = std::min(pixels, 1 << 18);
   params_buf_ = cl_.buffer("render parameters", sizeof(RenderParams), nullptr, CL_MEM_READ_ONLY);
@@ -90,8 +80,9 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
 
 Renderer::~Renderer() = default;
 
-cl::NDRange Renderer::global_size(long long n) const {
-  return cl::NDRange((size_t)((n + local_size_ - 1) / local_size_ * local_size_));
+const std::vector<Photon>& Renderer::photons() const {
+  static const std::vector<Photon> none;
+  return photon_map_ ? photon_map_->photons() : none;
 }
 
 double Renderer::radius_for_pass(long long pass) const {
@@ -139,108 +130,30 @@ RenderParams Renderer::make_params(long long pass) const {
   p.max_depth = std::max(0, opt_.max_depth);  // -1 (unset) is resolved by the render job; here none
   p.light_count = (int)scene_.lights.size();
   p.emit_tri_count = (int)scene_.emit_tris.size();
-  p.photon_count = (int)photons_in_tree_;
   p.knn = opt_.knn;
   p.radius = (float)radius_for_pass(pass);
-  p.photon_scale = photons_emitted_ > 0 ? (float)(1.0 / (double)photons_emitted_) : 0.0f;
   p.scene_radius = dev_->radius;
   p.ray_eps = std::min(1.0f, dev_->radius);
   p.flags = (opt_.photon_direct ? PARAM_PHOTON_DIRECT : 0) | (scene_.sensors.empty() ? 0 : PARAM_SENSORS);
   p.spp = opt_.spp_per_pass;
-  p.max_photons = (int)(opt_.max_stored > 0 ? opt_.max_stored : 4 * opt_.photons);
   p.cut_probe = (float)opt_.cut_probe;
   p.gather_kernel = opt_.gather_kernel;
-  for (int t = 0; t < 4; ++t) p.tag_start[t] = tag_start_[t];
+  if (photon_map_) photon_map_->fill_params(p);
   p.camera_medium = camera_medium_;
   return p;
 }
 
 void Renderer::photon_pass(long long pass, PassStats& st) {
   auto t0 = std::chrono::steady_clock::now();
-  auto& q = cl_.queue();
-  RenderParams p = make_params(pass);
-  const long long n = opt_.photons;
-  p.photon_scale = (float)(1.0 / (double)n);
-  int karg = dev_->set_args(photon_kernel_, params_buf_);
-  for (int attempt = 0;; ++attempt) {
-    q.enqueueWriteBuffer(params_buf_, CL_TRUE, 0, sizeof p, &p);
-    photon_kernel_.setArg(karg + 2, photon_buf_);
-    photon_kernel_.setArg(karg + 3, photon_count_buf_);
-    // Launches of at most 2^22 photons keep each kernel short (watchdogs,
-    // interrupt latency) and the counters of cut paths within a uint
-    // (kernels/shared/types.h, PHOTON_STAT_*): they are read and reset after
-    // each launch; the deposit counter runs on.
-    const long long chunk = 1 << 22;
-    cl_uint stored = 0;
-    st.photons_cut = st.photons_safety = 0;
-    st.photon_cut_power = 0.0;
-    for (long long first = 0; first < n; first += chunk) {
-      cl_uint counters[PHOTON_STAT_COUNT] = {stored, 0, 0, 0};
-      q.enqueueWriteBuffer(photon_count_buf_, CL_TRUE, 0, sizeof counters, counters);
-      cl_uint cnt = (cl_uint)std::min(chunk, n - first);
-      photon_kernel_.setArg(karg, (cl_uint)first);
-      photon_kernel_.setArg(karg + 1, cnt);
-      q.enqueueNDRangeKernel(photon_kernel_, cl::NullRange, global_size(cnt), cl::NDRange(local_size_));
-      q.enqueueReadBuffer(photon_count_buf_, CL_TRUE, 0, sizeof counters, counters);
-      stored = counters[PHOTON_STAT_STORED];
-      st.photons_cut += counters[PHOTON_STAT_CUT];
-      st.photon_cut_power += (double)counters[PHOTON_STAT_CUT_POWER] / PHOTON_CUT_POWER_UNITS;
-      st.photons_safety += counters[PHOTON_STAT_SAFETY];
-    }
-    if (stored <= (cl_uint)p.max_photons) {
-      photons_.resize(stored);
-      break;
-    }
-    // Overflow: never drop photons silently (a dropped subset would bias the
-    // estimate). Grow the buffer and trace the same photons again.
-    long long need = (long long)stored + stored / 4 + 1024;
-    std::fprintf(stderr, "photon buffer overflow in pass %lld: %u photons deposited, capacity %d; growing to %lld\n",
-                 pass, stored, p.max_photons, need);
-    if (attempt >= 3) throw std::runtime_error("photon buffer keeps overflowing");
-    char what[96];
-    std::snprintf(what, sizeof what, "photon buffer (%lld photons of %zu bytes)", need, sizeof(Photon));
-    photon_buf_ = cl_.buffer(what, (size_t)need * sizeof(Photon));
-    opt_.max_stored = need;
-    p.max_photons = (int)need;
-  }
-  if (!photons_.empty())
-    q.enqueueReadBuffer(photon_buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
-  if (illum_) illum_->add_pass(photons_, opt_.photon_direct);
-  canonical_photon_order(photons_);
-  // The faster layout for this BDD (bench/bench_tags, docs/method-notes.md):
-  // at BDD 0 every camera vertex needs all components, and one tree holding
-  // every tag is walked once (tag_start[0] = -1); at BDD >= 1 the vertices
-  // before BDD need E0 and Eqc only, and one tree per component wins.
-  if (opt_.bdd == 0) {
-    build_photon_kdtree(photons_);
-    tag_start_[0] = -1;
-    tag_start_[1] = tag_start_[2] = 0;
-    tag_start_[3] = (int)photons_.size();
-  } else {
-    per_component_trees();
-  }
-  if (!photons_.empty())
-    q.enqueueWriteBuffer(photon_buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
-  photons_in_tree_ = (long long)photons_.size();
-  photons_emitted_ = n;
-  st.photons_emitted = n;
-  st.photons_stored = photons_in_tree_;
+  std::function<void(std::vector<Photon>&)> deposited;
+  if (illum_) deposited = [&](std::vector<Photon>& ph) { illum_->add_pass(ph, opt_.photon_direct); };
+  PhotonPassCounts c = photon_map_->trace(make_params(pass), pass, deposited);
+  st.photons_emitted = c.emitted;
+  st.photons_stored = c.stored;
+  st.photons_cut = c.cut;
+  st.photons_safety = c.safety;
+  st.photon_cut_power = c.cut_power;
   st.photon_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-}
-
-// Photons grouped by tag (canonical order kept within each group), each
-// group its own left-balanced tree (RenderParams.tag_start).
-void Renderer::per_component_trees() {
-  std::stable_sort(photons_.begin(), photons_.end(), [](const Photon& a, const Photon& b) { return a.tag < b.tag; });
-  tag_start_[0] = 0;
-  for (int t = 0; t < 3; ++t) {
-    long long end = tag_start_[t];
-    while (end < (long long)photons_.size() && photons_[end].tag == t) ++end;
-    tag_start_[t + 1] = (int)end;
-    std::vector<Photon> tree(photons_.begin() + tag_start_[t], photons_.begin() + end);
-    build_photon_kdtree(tree);
-    std::copy(tree.begin(), tree.end(), photons_.begin() + tag_start_[t]);
-  }
 }
 
 void Renderer::camera_pass(long long pass, PassStats& st) {
@@ -251,7 +164,7 @@ void Renderer::camera_pass(long long pass, PassStats& st) {
   int karg = dev_->set_args(camera_kernel_, params_buf_);
   camera_kernel_.setArg(karg, out_buf_);
   camera_kernel_.setArg(karg + 1, bad_buf_);
-  if (uses_photons(opt_.method)) camera_kernel_.setArg(karg + 2, photon_buf_);
+  if (photon_map_) camera_kernel_.setArg(karg + 2, photon_map_->buffer());
   else camera_kernel_.setArg(karg + 2, rays_buf_);
   std::vector<cl_int> rays(uses_photons(opt_.method) ? 0 : tile_pixels_);
   // The film takes the pass only once every tile has succeeded, so that a
@@ -262,7 +175,7 @@ void Renderer::camera_pass(long long pass, PassStats& st) {
     p.tile_offset = first;
     p.tile_count = std::min(tile_pixels_, pixels - first);
     q.enqueueWriteBuffer(params_buf_, CL_TRUE, 0, sizeof p, &p);
-    q.enqueueNDRangeKernel(camera_kernel_, cl::NullRange, global_size(p.tile_count), cl::NDRange(local_size_));
+    q.enqueueNDRangeKernel(camera_kernel_, cl::NullRange, global_size(p.tile_count, local_size_), cl::NDRange(local_size_));
     q.enqueueReadBuffer(out_buf_, CL_TRUE, 0, (size_t)p.tile_count * LAYER_COUNT * 3 * sizeof(float), out.data());
     q.enqueueReadBuffer(bad_buf_, CL_TRUE, 0, (size_t)p.tile_count * 2 * sizeof(cl_int), bad.data());
     pass_film.add(out.data(), first, p.tile_count, p.spp, bad.data());
@@ -290,7 +203,7 @@ std::vector<float> Renderer::first_hits() {
   cl_.queue().enqueueWriteBuffer(params_buf_, CL_TRUE, 0, sizeof p, &p);
   int karg = dev_->set_args(k, params_buf_);
   k.setArg(karg, buf);
-  cl_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_size(pixels), cl::NDRange(local_size_));
+  cl_.queue().enqueueNDRangeKernel(k, cl::NullRange, global_size(pixels, local_size_), cl::NDRange(local_size_));
   cl_.queue().enqueueReadBuffer(buf, CL_TRUE, 0, out.size() * sizeof(float), out.data());
   return out;
 }

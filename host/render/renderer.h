@@ -8,11 +8,12 @@
 #include <vector>
 
 #include "cl/runtime.h"
-#include "render/device_scene.h"
+#include "device/device_scene.h"
 #include "render/film.h"
 #include "render/render_options.h"
 #include "scene/scene.h"
 #include "photon/illuminance.h"
+#include "photon/photon_map.h"
 
 namespace quasar {
 
@@ -53,8 +54,9 @@ class Renderer {
   // -1, position, geometric normal), from kernels/aov.cl.
   std::vector<float> first_hits();
 
-  // The photons of the last pass, as the camera kernel sees them (kd-tree order).
-  const std::vector<Photon>& photons() const { return photons_; }
+  // The photons of the last pass, as the camera kernel sees them (kd-tree
+  // order); empty for the path tracer.
+  const std::vector<Photon>& photons() const;
 
   // The gather radius of pass `pass` (0-based), with progressive shrinking.
   double radius_for_pass(long long pass) const;
@@ -62,9 +64,7 @@ class Renderer {
  private:
   void camera_pass(long long pass, PassStats& st);
   void photon_pass(long long pass, PassStats& st);
-  void per_component_trees();
   RenderParams make_params(long long pass) const;
-  cl::NDRange global_size(long long n) const;
 
   const Scene& scene_;
   CameraDesc camera_;  // the scene's camera with the resolution override applied
@@ -72,13 +72,10 @@ class Renderer {
   RenderOptions opt_;
   std::unique_ptr<DeviceScene> dev_;
   Film film_;
-  cl::Program camera_prog_, photon_prog_;
-  cl::Kernel camera_kernel_, photon_kernel_;
+  cl::Program camera_prog_;
+  cl::Kernel camera_kernel_;
   cl::Buffer params_buf_, out_buf_, bad_buf_, rays_buf_;
-  cl::Buffer photon_buf_, photon_count_buf_;
-  std::vector<Photon> photons_;
-  long long photons_in_tree_ = 0, photons_emitted_ = 0;
-  int tag_start_[4] = {0, 0, 0, 0};  // per-component trees in photons_ (RenderParams.tag_start)
+  std::unique_ptr<PhotonMap> photon_map_;   // photon methods only
   std::unique_ptr<IlluminanceMaps> illum_;  // sensor meshes, photon methods only
   int tile_pixels_ = 0;
   size_t local_size_ = 64;

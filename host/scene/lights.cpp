@@ -99,11 +99,7 @@ void parse_lights(const JNode& lights, Scene& scene) {
 }
 
 void finish_lights(Scene& scene) {
-  double r2 = 0.0;
-  for (int a = 0; a < 3; ++a) {
-    double h = 0.5 * (double(scene.bounds_max[a]) - double(scene.bounds_min[a]));
-    r2 += h * h;
-  }
+  const double r2 = scene.bound_radius * scene.bound_radius;
   double total = 0.0;
   for (Light& l : scene.lights) {
     if (l.kind == LIGHT_DIRECTIONAL) l.power = float(M_PI * r2 * vlum(v3a(l.value)));

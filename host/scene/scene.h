@@ -72,6 +72,10 @@ struct Scene {
   std::vector<Medium> media;             // one per object with a "medium", object order
   std::vector<MediumMesh> medium_meshes;  // same order as media
   float bounds_min[3], bounds_max[3];  // all triangles (emitters included) and point lights
+  // The bounding sphere of that box, the one scene radius of the whole program:
+  // photon emission of directional lights, the default gather radius, ray epsilons.
+  float bound_center[3];
+  double bound_radius = 0.0;
   uint32_t features = 0;               // FEAT_* bits (kernels/shared/features.h)
   nlohmann::json render_defaults = nlohmann::json::object();  // the "render" block, as written
   std::vector<std::string> warnings;   // found at load time, for the user (quasar render prints them)

@@ -407,6 +407,13 @@ void compute_bounds(Scene& scene) {
     if (l.kind == LIGHT_POINT) grow(v3a(l.pos));
   std::memcpy(scene.bounds_min, lo, sizeof lo);
   std::memcpy(scene.bounds_max, hi, sizeof hi);
+  double r2 = 0.0;
+  for (int a = 0; a < 3; ++a) {
+    scene.bound_center[a] = 0.5f * (lo[a] + hi[a]);
+    double h = 0.5 * (double(hi[a]) - double(lo[a]));
+    r2 += h * h;
+  }
+  scene.bound_radius = std::sqrt(r2);
 }
 
 }  // namespace

@@ -1,4 +1,4 @@
-#include "dist/film_reduce.h"
+#include "render/film_reduce.h"
 
 #include <chrono>
 

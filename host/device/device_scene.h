@@ -32,6 +32,16 @@ struct DeviceScene {
   int set_args(cl::Kernel& k, cl::Buffer& params) const;
 };
 
+// The work-group size for a kernel of the render: at most kMaxWorkGroup.
+// Left to itself PoCL picks 4096 work-items, and their private arrays
+// (traversal and kNN stacks) overflow its thread stack.
+constexpr size_t kMaxWorkGroup = 64;
+size_t work_group_size(const cl::Kernel& k, const ClContext& cl);
+// n work-items rounded up to whole work-groups of `local`.
+inline cl::NDRange global_size(long long n, size_t local) {
+  return cl::NDRange((size_t)((n + (long long)local - 1) / (long long)local * (long long)local));
+}
+
 // The program options for a scene's feature mask: "-DQUASAR_FEATURES=0x.. [-cl-fast-relaxed-math]".
 std::string program_options(uint32_t features, bool fast_math);
 

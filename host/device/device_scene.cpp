@@ -1,5 +1,6 @@
-#include "render/device_scene.h"
+#include "device/device_scene.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -28,13 +29,8 @@ DeviceScene::DeviceScene(const Scene& scene, ClContext& cl) : features(scene.fea
     if (is_sensor[bvh.tris[i].prim]) shade[i].flags |= TRI_SENSOR;
     bvh.tris[i].prim = (int)i;
   }
-  double r2 = 0.0;
-  for (int a = 0; a < 3; ++a) {
-    center[a] = 0.5f * (scene.bounds_min[a] + scene.bounds_max[a]);
-    double e = 0.5 * (scene.bounds_max[a] - scene.bounds_min[a]);
-    r2 += e * e;
-  }
-  radius = (float)std::max(std::sqrt(r2), 1e-6);
+  for (int a = 0; a < 3; ++a) center[a] = scene.bound_center[a];
+  radius = (float)std::max(scene.bound_radius, 1e-6);
 
   nodes = cl.buffer_from("BVH nodes", bvh.nodes);
   tris = cl.buffer_from("BVH triangles", bvh.tris);
@@ -61,6 +57,10 @@ int DeviceScene::set_args(cl::Kernel& k, cl::Buffer& params) const {
   if (media()) k.setArg(9, media);
   else k.setArg(9, sizeof(cl_mem), nullptr);  // OpenCL 1.2: a NULL __global pointer
   return 10;
+}
+
+size_t work_group_size(const cl::Kernel& k, const ClContext& cl) {
+  return std::min<size_t>(kMaxWorkGroup, k.getWorkGroupInfo<CL_KERNEL_WORK_GROUP_SIZE>(cl.info().device));
 }
 
 }  // namespace quasar

@@ -1,0 +1,121 @@
+#include "photon/photon_map.h"
+
+#include <algorithm>
+#include <cstdio>
+#include <stdexcept>
+
+#include "photon/kdtree_build.h"
+#include "photon/photon_order.h"
+
+namespace quasar {
+
+// Retraces of one pass before an overflowing photon buffer is an error.
+constexpr int kMaxOverflowRetries = 3;
+
+static cl::Buffer photon_buffer(ClContext& cl, long long capacity) {
+  char what[96];
+  std::snprintf(what, sizeof what, "photon buffer (%lld photons of %zu bytes)", capacity, sizeof(Photon));
+  return cl.buffer(what, (size_t)capacity * sizeof(Photon));
+}
+
+PhotonMap::PhotonMap(ClContext& cl, const DeviceScene& dev, const std::string& program_options,
+                     const PhotonMapOptions& opt, BuildReport* report)
+    : cl_(cl), dev_(dev), opt_(opt) {
+  prog_ = cl_.build("photon_trace.cl", program_options, report);
+  kernel_ = cl::Kernel(prog_, "photon_trace");
+  local_size_ = work_group_size(kernel_, cl_);
+  capacity_ = opt_.capacity > 0 ? opt_.capacity : kPhotonCapacityPerEmitted * opt_.photons;
+  buf_ = photon_buffer(cl_, capacity_);
+  counters_ = cl_.buffer("photon counters", PHOTON_STAT_COUNT * sizeof(cl_uint));
+  params_ = cl_.buffer("photon pass parameters", sizeof(RenderParams), nullptr, CL_MEM_READ_ONLY);
+}
+
+void PhotonMap::fill_params(RenderParams& p) const {
+  p.photon_count = (int)photons_.size();
+  p.photon_scale = emitted_ > 0 ? (float)(1.0 / (double)emitted_) : 0.0f;
+  p.max_photons = (int)capacity_;
+  for (int t = 0; t < 4; ++t) p.tag_start[t] = tag_start_[t];
+}
+
+PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass,
+                                  const std::function<void(std::vector<Photon>&)>& deposited) {
+  auto& q = cl_.queue();
+  const long long n = opt_.photons;
+  PhotonPassCounts c;
+  p.photon_scale = (float)(1.0 / (double)n);
+  p.max_photons = (int)capacity_;
+  const int karg = dev_.set_args(kernel_, params_);
+  for (int attempt = 0;; ++attempt) {
+    q.enqueueWriteBuffer(params_, CL_TRUE, 0, sizeof p, &p);
+    kernel_.setArg(karg + 2, buf_);
+    kernel_.setArg(karg + 3, counters_);
+    // The counters of cut paths are read and reset after each launch; the
+    // deposit counter runs on.
+    cl_uint stored = 0;
+    c.cut = c.safety = 0;
+    c.cut_power = 0.0;
+    for (long long first = 0; first < n; first += kPhotonLaunch) {
+      cl_uint counters[PHOTON_STAT_COUNT] = {};
+      counters[PHOTON_STAT_STORED] = stored;
+      q.enqueueWriteBuffer(counters_, CL_TRUE, 0, sizeof counters, counters);
+      cl_uint cnt = (cl_uint)std::min(kPhotonLaunch, n - first);
+      kernel_.setArg(karg, (cl_uint)first);
+      kernel_.setArg(karg + 1, cnt);
+      q.enqueueNDRangeKernel(kernel_, cl::NullRange, global_size(cnt, local_size_), cl::NDRange(local_size_));
+      q.enqueueReadBuffer(counters_, CL_TRUE, 0, sizeof counters, counters);
+      stored = counters[PHOTON_STAT_STORED];
+      c.cut += counters[PHOTON_STAT_CUT];
+      c.cut_power += (double)counters[PHOTON_STAT_CUT_POWER] / PHOTON_CUT_POWER_UNITS;
+      c.safety += counters[PHOTON_STAT_SAFETY];
+    }
+    if (stored <= (cl_uint)p.max_photons) {
+      photons_.resize(stored);
+      break;
+    }
+    // Overflow: grow the buffer and trace the same photons again.
+    long long need = (long long)stored + stored / 4 + 1024;
+    std::fprintf(stderr, "photon buffer overflow in pass %lld: %u photons deposited, capacity %d; growing to %lld\n",
+                 pass, stored, p.max_photons, need);
+    if (attempt >= kMaxOverflowRetries) throw std::runtime_error("photon buffer keeps overflowing");
+    buf_ = photon_buffer(cl_, need);
+    capacity_ = need;
+    p.max_photons = (int)need;
+  }
+  if (!photons_.empty()) q.enqueueReadBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
+  if (deposited) deposited(photons_);
+  canonical_photon_order(photons_);
+  // The faster layout for this BDD (bench/bench_tags, docs/method-notes.md):
+  // at BDD 0 every camera vertex needs all components, and one tree holding
+  // every tag is walked once (tag_start[0] = -1); at BDD >= 1 the vertices
+  // before BDD need E0 and Eqc only, and one tree per component wins.
+  if (opt_.bdd == 0) {
+    build_photon_kdtree(photons_);
+    tag_start_[0] = -1;
+    tag_start_[1] = tag_start_[2] = 0;
+    tag_start_[3] = (int)photons_.size();
+  } else {
+    per_component_trees();
+  }
+  if (!photons_.empty()) q.enqueueWriteBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
+  emitted_ = n;
+  c.emitted = n;
+  c.stored = (long long)photons_.size();
+  return c;
+}
+
+// Photons grouped by tag (canonical order kept within each group), each
+// group its own left-balanced tree (RenderParams.tag_start).
+void PhotonMap::per_component_trees() {
+  std::stable_sort(photons_.begin(), photons_.end(), [](const Photon& a, const Photon& b) { return a.tag < b.tag; });
+  tag_start_[0] = 0;
+  for (int t = 0; t < 3; ++t) {
+    long long end = tag_start_[t];
+    while (end < (long long)photons_.size() && photons_[end].tag == t) ++end;
+    tag_start_[t + 1] = (int)end;
+    std::vector<Photon> tree(photons_.begin() + tag_start_[t], photons_.begin() + end);
+    build_photon_kdtree(tree);
+    std::copy(tree.begin(), tree.end(), photons_.begin() + tag_start_[t]);
+  }
+}
+
+}  // namespace quasar

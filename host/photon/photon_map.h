@@ -1,0 +1,79 @@
+// photon_map.h: one pass's photon map on the device. Traces the pass's photons
+// (kernels/photon_trace.cl) in launches of kPhotonLaunch, grows the buffer and
+// traces them again when it overflows (never dropping photons, which would
+// bias the estimate), puts them in canonical order and lays the kd-tree out
+// for the backward diffuse depth (one tree, or one per component), and
+// uploads it for the camera pass. Takes the flattened scene (device/), not
+// the render loop: data flows photon map -> camera pass.
+#pragma once
+#include <functional>
+#include <vector>
+
+#include "cl/runtime.h"
+#include "device/device_scene.h"
+#include "kernels/shared/types.h"
+
+namespace quasar {
+
+// The photon buffer's capacity, in photons per photon emitted, unless the
+// user gives one (--max-stored): a photon deposits at each diffuse vertex of
+// its path, and a Cornell box stores about 2.5 per photon emitted. An
+// overflow only costs a retrace of the pass.
+constexpr long long kPhotonCapacityPerEmitted = 4;
+// Photons per kernel launch: keeps each launch short (watchdogs, interrupt
+// latency) and the per-launch counters of cut paths within a uint
+// (kernels/shared/types.h, PHOTON_STAT_*).
+constexpr long long kPhotonLaunch = 1 << 22;
+
+struct PhotonMapOptions {
+  long long photons = 0;   // emitted per pass
+  long long capacity = 0;  // initial buffer capacity in photons (0: kPhotonCapacityPerEmitted x photons)
+  int bdd = 0;             // backward diffuse depth: chooses the tree layout
+};
+
+struct PhotonPassCounts {
+  long long emitted = 0, stored = 0;
+  // Paths a user max_depth ended, their power in units of an emitted
+  // photon's, and paths that reached the safety bound (kernels/shared/path_depth.h).
+  long long cut = 0, safety = 0;
+  double cut_power = 0.0;
+};
+
+class PhotonMap {
+ public:
+  // Builds photon_trace.cl with `program_options` (the scene's feature mask).
+  PhotonMap(ClContext& cl, const DeviceScene& dev, const std::string& program_options, const PhotonMapOptions& opt,
+            BuildReport* report);
+
+  // Traces one pass with `params` (the render's, for this pass), and leaves
+  // its tree in buffer(). `deposited`, when set, sees the photons as the
+  // kernel stored them, before they are reordered, and may remove some (the
+  // illuminance maps take those only the sensors need).
+  PhotonPassCounts trace(RenderParams params, long long pass,
+                         const std::function<void(std::vector<Photon>&)>& deposited);
+
+  // What the camera kernel needs to find the tree: the photon count, the
+  // scale of a photon's power, the per-component tree starts.
+  void fill_params(RenderParams& p) const;
+
+  const cl::Buffer& buffer() const { return buf_; }
+  const std::vector<Photon>& photons() const { return photons_; }
+  long long capacity() const { return capacity_; }
+
+ private:
+  void per_component_trees();
+
+  ClContext& cl_;
+  const DeviceScene& dev_;
+  PhotonMapOptions opt_;
+  cl::Program prog_;
+  cl::Kernel kernel_;
+  cl::Buffer buf_, counters_, params_;
+  long long capacity_ = 0;
+  size_t local_size_ = 64;
+  std::vector<Photon> photons_;     // the last pass's, in tree order
+  long long emitted_ = 0;           // by the last pass
+  int tag_start_[4] = {0, 0, 0, 0};  // per-component trees in photons_ (RenderParams.tag_start)
+};
+
+}  // namespace quasar
