@@ -21,7 +21,10 @@ __kernel void camera_trace(SCENE_VIEW_ARGS, __global float* out, __global int* b
   for (int k = 0; k < params->spp; ++k) {
     Layers one;
     for (int l = 0; l < LAYER_COUNT; ++l) one.v[l] = v3s(0.0f);
-    vec3 d = camera_ray_dir(params, px, py, rng_u01(&rng), rng_u01(&rng));
+    /* Two statements: the order of a call's arguments is unspecified. */
+    float jx = rng_u01(&rng);
+    float jy = rng_u01(&rng);
+    vec3 d = camera_ray_dir(params, px, py, jx, jy);
     nsafety += photon_camera_sample(&s, photons, V3(params->cam_pos), d, &rng, &one);
     int ok = 1;
     for (int l = 1; l < LAYER_COUNT; ++l) ok = ok && visfinite(one.v[l]);

@@ -18,7 +18,10 @@ __kernel void path_trace(SCENE_VIEW_ARGS, __global float* out, __global int* bad
   int nbad = 0, nsafety = 0;
   int rays = 0; /* closest-hit and shadow rays traced by this work-item */
   for (int k = 0; k < params->spp; ++k) {
-    vec3 d = camera_ray_dir(params, px, py, rng_u01(&rng), rng_u01(&rng));
+    /* Two statements: the order of a call's arguments is unspecified. */
+    float jx = rng_u01(&rng);
+    float jy = rng_u01(&rng);
+    vec3 d = camera_ray_dir(params, px, py, jx, jy);
     vec3 beauty, emitted, cut;
     nsafety += path_trace_sample(&s, V3(params->cam_pos), d, &rng, &beauty, &emitted, &cut, &rays);
     if (visfinite(beauty) && visfinite(emitted) && visfinite(cut)) {

@@ -52,7 +52,8 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
   spp->excludes(tm);
   sub->add_option("--spp-per-pass", o.spp_per_pass, "camera samples per pixel per pass")->check(CLI::Range(1, 4096));
   sub->add_option("--photons", o.photons, "photons emitted per pass")->check(CLI::Range(1LL, 10000000000LL));
-  sub->add_option("--max-stored", o.max_stored, "photon buffer capacity (default 4 x --photons)")
+  sub->add_option("--max-stored", o.max_stored,
+                  "photon buffer capacity (default " + std::to_string(kPhotonsStoredPerEmitted) + " x --photons)")
       ->check(CLI::Range(1LL, (long long)INT_MAX));  // the kernels count photons in 32 bits
   sub->add_option("--knn", o.knn, "k nearest photons (0: fixed radius)")->check(CLI::Range(0, 64));
   // Bounded so that r^2 and 1 / (pi r^2) of the density estimate stay normal floats.

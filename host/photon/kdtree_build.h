@@ -2,7 +2,7 @@
 //
 // After build_photon_kdtree the photons are reordered so that node i of the
 // tree is photons[i], with children 2i+1 and 2i+2 (those < size()), and each
-// node splits its subtree on axis `flags & 3` at its own position: photons in
+// node splits its subtree on axis `flags & PHOTON_AXIS_MASK` at its own position: photons in
 // the left subtree have coordinate <= it, those in the right subtree >= it.
 // kernels/shared/kdtree.h queries this layout on the host and on devices.
 #pragma once

@@ -19,6 +19,11 @@ constexpr double kDefaultAlpha = 0.7;
 constexpr double kProgressiveRadiusDivisor = 50.0;
 constexpr double kFixedRadiusDivisor = 100.0;
 
+// The photon buffer's default capacity per emitted photon (--max-stored
+// unset): room for a few deposits per path; an overflow grows the buffer and
+// traces the pass again (Renderer::photon_pass), so this only sizes the first try.
+constexpr long long kPhotonsStoredPerEmitted = 4;
+
 struct RenderOptions {
   std::string scene;
   Method method = Method::PathTrace;
@@ -28,7 +33,7 @@ struct RenderOptions {
   double time_s = 0.0;          // wall-clock budget (0 = use spp)
   int spp_per_pass = 1;         // camera samples per pixel per pass
   long long photons = 200000;   // photons emitted per pass
-  long long max_stored = 0;     // photon buffer capacity (0 = 4 x photons)
+  long long max_stored = 0;     // photon buffer capacity (0 = kPhotonsStoredPerEmitted x photons)
   uint32_t seed = 1;
   std::string device;           // index or name substring, "" = default
   std::string out = "out/render.exr";
@@ -56,5 +61,10 @@ struct RenderOptions {
   std::string layers;           // multilayer EXR path ("" = <out>.layers.exr for photon methods)
   bool confine_paths = false;   // mesh and texture files only inside the scene's folder (SceneLimits)
 };
+
+// The photon buffer capacity the options ask for.
+inline long long photon_buffer_capacity(const RenderOptions& o) {
+  return o.max_stored > 0 ? o.max_stored : kPhotonsStoredPerEmitted * o.photons;
+}
 
 }  // namespace quasar

@@ -59,7 +59,7 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
     photon_prog_ = cl_.build("photon_trace.cl", options, &rep);
     builds_.push_back(rep);
     photon_kernel_ = cl::Kernel(photon_prog_, "photon_trace");
-    long long cap = opt_.max_stored > 0 ? opt_.max_stored : 4 * opt_.photons;
+    long long cap = photon_buffer_capacity(opt_);
     char what[96];
     std::snprintf(what, sizeof what, "photon buffer (%lld photons of %zu bytes)", cap, sizeof(Photon));
     photon_buf_ = cl_.buffer(what, (size_t)cap * sizeof(Photon));
@@ -147,7 +147,7 @@ RenderParams Renderer::make_params(long long pass) const {
   p.ray_eps = std::min(1.0f, dev_->radius);
   p.flags = (opt_.photon_direct ? PARAM_PHOTON_DIRECT : 0) | (scene_.sensors.empty() ? 0 : PARAM_SENSORS);
   p.spp = opt_.spp_per_pass;
-  p.max_photons = (int)(opt_.max_stored > 0 ? opt_.max_stored : 4 * opt_.photons);
+  p.max_photons = (int)photon_buffer_capacity(opt_);
   p.cut_probe = (float)opt_.cut_probe;
   p.gather_kernel = opt_.gather_kernel;
   for (int t = 0; t < 4; ++t) p.tag_start[t] = tag_start_[t];

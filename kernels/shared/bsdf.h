@@ -43,7 +43,7 @@
 #define PART_DIFFUSE 1
 #define PART_LOBE 2
 #define PART_SPEC 4 /* mirror or dielectric: purely specular */
-#define PART_NONSPEC 3
+#define PART_NONSPEC (PART_DIFFUSE | PART_LOBE)
 
 typedef struct {
   vec3 kd; /* diffuse albedo at the hit point (texture already evaluated by caller) */

@@ -2,7 +2,7 @@
  *
  * The tree is the photon array itself (host/photon/kdtree_build.h): a
  * left-balanced implicit kd-tree, node i has children 2i+1 and 2i+2 (when
- * < count) and splits on axis `flags & 3` at its own position. Every photon in
+ * < count) and splits on axis `flags & PHOTON_AXIS_MASK` at its own position. Every photon in
  * the left subtree has coordinate <= the split value on that axis, every one in
  * the right subtree >= it (equal values may be on either side).
  *
@@ -84,7 +84,7 @@ QFN int kd_iter_next(KdIter* it, QG const Photon* ph, int count) {
       continue;
     }
     QG const Photon* p = ph + i;
-    int axis = p->flags & 3;
+    int axis = p->flags & PHOTON_AXIS_MASK;
     float diff = vget(it->pos, axis) - p->pos[axis];
     int near_child = diff <= 0.0f ? 2 * i + 1 : 2 * i + 2;
     int far_child = diff <= 0.0f ? 2 * i + 2 : 2 * i + 1;
@@ -153,7 +153,7 @@ QFN int kd_knn(QG const Photon* ph, int count, vec3 pos, float max_r2, int k, in
       continue;
     }
     QG const Photon* p = ph + i;
-    int axis = p->flags & 3;
+    int axis = p->flags & PHOTON_AXIS_MASK;
     float diff = vget(pos, axis) - p->pos[axis];
     int near_child = diff <= 0.0f ? 2 * i + 1 : 2 * i + 2;
     int far_child = diff <= 0.0f ? 2 * i + 2 : 2 * i + 1;
@@ -207,7 +207,18 @@ QFN int kd_photon_accept(QG const Photon* p, vec3 pos, vec3 n, float cos_min, fl
  * K(d2; r2) for a photon at squared distance d2 from the query, gather radius
  * r = sqrt(r2); each is 0 for d2 >= r2 and integrates to 1 over the disc of
  * radius r (tests/cpu/test_kdtree.cpp checks this by quadrature), so the
- * irradiance estimate is E = sum_p power_p K(d2_p; r2). */
+ * irradiance estimate is E = sum_p power_p K(d2_p; r2).
+ *
+ * The k-th photon has weight zero. A k-nearest gather (kd_knn, photon_integrator.h)
+ * takes r2 = d2 of the k-th nearest photon, and K(r2; r2) = 0 because every
+ * kernel tests d2 < r2. That is the estimate wanted: the k-th photon only
+ * marks where the disc ends, it is on its boundary by construction, not a
+ * sample of the density inside it. For photons of density lambda (a Poisson
+ * process) the area A = pi r_k^2 of the disc reaching the k-th nearest one is
+ * Gamma(k, lambda) distributed, so E[(k - 1) / A] = lambda, while counting
+ * the k-th as well gives E[k / A] = lambda k / (k - 1), biased high (twice
+ * the density at k = 2). With the constant kernel the k - 1 photons strictly
+ * inside give exactly (k - 1) / (pi r^2) times their mean power. */
 
 #define KD_KERNEL_CONSTANT 0
 #define KD_KERNEL_CONE 1

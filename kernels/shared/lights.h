@@ -9,6 +9,27 @@
 #include "features.h"
 #include "spherical_triangle.h"
 
+/* Light-sampling thresholds and lengths. */
+/* The floor on a selection pdf when the selection number is rescaled for reuse. */
+#define LIGHT_SELECT_PDF_MIN 1e-30f
+/* The largest rng_u01 (1 - 2^-24): a reused number is clamped below 1. */
+#define LIGHT_U01_MAX 0.99999994f
+/* A point this close to an emitter triangle's plane, relative to the
+ * triangle's size sqrt(area), gets nothing from it (degenerate spherical
+ * triangle). */
+#define LIGHT_PLANE_EPS 1e-5f
+/* Area sampling: an emitter seen this close to edge-on (|cos| below) gives
+ * no sample and no pdf (d^2 / cos would overflow). */
+#define LIGHT_COS_MIN 1e-7f
+/* Directional lights, in scene radii R: photons start on a disc of radius R
+ * centred LIGHT_DIR_DISC_DISTANCE R upstream of the scene centre (outside the
+ * bounding sphere), and a shadow ray toward the light is LIGHT_DIR_SHADOW_LENGTH R
+ * long, enough to leave the bounding sphere from any point in it. The host's
+ * power for selection (host/scene/lights.cpp, finish_lights) is the flux
+ * through that disc, E pi R^2. */
+#define LIGHT_DIR_DISC_DISTANCE 2.0f
+#define LIGHT_DIR_SHADOW_LENGTH 4.0f
+
 QFN int light_select(const SceneView* s, float u, float* pdf) {
   int n = s->p->light_count;
   int lo = 0, hi = n - 1;
@@ -73,7 +94,7 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
 #if QF_DIRECTIONAL_LIGHT
   if (l->kind == LIGHT_DIRECTIONAL) {
     ls->wi = vneg(v3ga(l->pos));
-    ls->dist = 4.0f * s->p->scene_radius;
+    ls->dist = LIGHT_DIR_SHADOW_LENGTH * s->p->scene_radius;
     ls->li = vscale(v3ga(l->value), 1.0f / sel_pdf);
     ls->pdf = 0.0f;
     ls->delta = 1;
@@ -84,7 +105,7 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
    * in the triangle), so pdf_area = 1 / A_light; pdf_solid = pdf_area d^2 / cos_l. */
   /* u0 was used for the light; reuse its remainder for the triangle choice. */
   float lo_cdf = li > 0 ? s->lights[li - 1].select_cdf : 0.0f;
-  float ut = clamp((u0 - lo_cdf) / qmax(sel_pdf, 1e-30f), 0.0f, 0.99999994f);
+  float ut = clamp((u0 - lo_cdf) / qmax(sel_pdf, LIGHT_SELECT_PDF_MIN), 0.0f, LIGHT_U01_MAX);
   int ti = light_pick_triangle(s, l, ut);
   QG const EmitTri* e = &s->emit[ti];
   vec3 p0 = v3ga(e->p0), e1 = v3ga(e->e1), e2 = v3ga(e->e2);
@@ -94,7 +115,7 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
   /* A point in (or within rounding of) the triangle's plane, such as a point
    * on the emitter itself, receives nothing from it; its spherical triangle is
    * degenerate (a great circle) and must not be sampled. */
-  if (fabs(vdot(vsub(p, p0), nl)) <= 1e-5f * sqrt(e->area)) return 0;
+  if (fabs(vdot(vsub(p, p0), nl)) <= LIGHT_PLANE_EPS * sqrt(e->area)) return 0;
   SphTri st;
   vec3 wi;
   float dist, pdf;
@@ -116,7 +137,7 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
     float cos_l = vdot(nl, vneg(wi));
     if (!(l->flags & LIGHT_TWO_SIDED) && cos_l <= 0.0f) return 0;
     cos_l = fabs(cos_l);
-    if (cos_l < 1e-7f) return 0;
+    if (cos_l < LIGHT_COS_MIN) return 0;
     pdf = sel_pdf * d2 / (l->area * cos_l);
   }
   ls->wi = wi;
@@ -141,7 +162,7 @@ QFN float light_pdf(const SceneView* s, int li, int prim, vec3 p, vec3 y, vec3 n
   vec3 d = vsub(y, p);
   float d2 = vlen2(d);
   float cos_l = fabs(vdot(ny, vnormalize(d)));
-  if (cos_l < 1e-7f) return 0.0f;
+  if (cos_l < LIGHT_COS_MIN) return 0.0f;
   return l->select_pdf * d2 / (l->area * cos_l);
 }
 
@@ -177,7 +198,7 @@ QFN int light_emit_photon(const SceneView* s, float u0, float u1, float u2, floa
     Frame f = frame_from(dir);
     float R = s->p->scene_radius;
     vec3 disc = sample_concentric_disc(u1, u2);
-    vec3 c = vmadd(V3(s->p->scene_center), dir, -2.0f * R);
+    vec3 c = vmadd(V3(s->p->scene_center), dir, -LIGHT_DIR_DISC_DISTANCE * R);
     ps->o = vadd(c, vadd(vscale(f.t, disc.x * R), vscale(f.b, disc.y * R)));
     ps->d = dir;
     ps->flux = vscale(value, M_PI_F * R * R / sel_pdf); /* Phi = E pi R^2 */
@@ -185,7 +206,7 @@ QFN int light_emit_photon(const SceneView* s, float u0, float u1, float u2, floa
   }
 #endif
   float lo_cdf = li > 0 ? s->lights[li - 1].select_cdf : 0.0f;
-  float ut = clamp((u0 - lo_cdf) / qmax(sel_pdf, 1e-30f), 0.0f, 0.99999994f);
+  float ut = clamp((u0 - lo_cdf) / qmax(sel_pdf, LIGHT_SELECT_PDF_MIN), 0.0f, LIGHT_U01_MAX);
   QG const EmitTri* e = &s->emit[light_pick_triangle(s, l, ut)];
   vec3 bary = sample_triangle(u1, u2);
   ps->o = vadd(v3ga(e->p0), vadd(vscale(v3ga(e->e1), bary.y), vscale(v3ga(e->e2), bary.z)));

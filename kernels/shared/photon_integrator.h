@@ -86,7 +86,9 @@ QFN void gather_photons(const SceneView* s, QG const Photon* ph, const SurfaceHi
       int n = kd_knn(tree, count, sh->p, r2, p->knn, idx, d2);
       float kr2 = 0.0f;
       for (int j = 0; j < n; ++j) kr2 = qmax(kr2, d2[j]);
-      /* With fewer than k photons in the radius, the radius itself is the area. */
+      /* kr2: the k-th photon's d2, so that it gets weight zero (the
+       * (k - 1) / (pi r^2) estimate, kdtree.h). With fewer than k photons in
+       * the radius, the radius itself is the area. */
       if (n < p->knn) kr2 = r2;
       if (!(kr2 > 0.0f)) continue;
       vec3 unused = v3s(0.0f);
@@ -120,6 +122,9 @@ QFN void camera_plane_after(const SurfaceHit* sh, vec3 d, int med, int* has_plan
   *plane_n = vdot(sh->ng, d) > 0.0f ? vneg(sh->ng) : sh->ng;
 }
 
+/* The one part of a phase function, for rule_parts at volume events. */
+#define PHASE_PART 1
+
 /* The camera rules at a volume event of the walk (method.md section 5): the
  * phase function is all Fd or all Fs; E0 by next-event estimation (unless
  * photons carry direct light) and the volume photons of each tag the rule
@@ -130,8 +135,9 @@ QFN void camera_volume_vertex(const SceneView* s, QG const Photon* ph, const Pat
   QC const RenderParams* p = s->p;
   QG const Medium* m = &s->media[med];
   vec3 x = v->p, wo = vneg(v->d);
-  /* The phase function is all Fd (bit 1) or all Fs (bit 2). */
-  int fd = is_fs ? 0 : 1, fs = is_fs ? 2 : 0;
+  /* The phase function is one part, all Fd or all Fs: rule_parts then says
+   * whether the rule takes it. */
+  int fd = is_fs ? 0 : PHASE_PART, fs = is_fs ? PHASE_PART : 0;
   int take[3];
   take[TAG_E0] = rule_parts(rule.e0, fd, fs) != 0;
   take[TAG_EQC] = rule_parts(rule.eqc, fd, fs) != 0;

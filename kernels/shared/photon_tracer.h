@@ -29,7 +29,9 @@
 #include "path_walk.h"
 #include "photon_nrm.h"
 
-/* The quasi-specular parts of a material for method `method` (0 = none). */
+/* The quasi-specular parts of a material for method `method` (0 = none):
+ * qs_mask's QS_* bits are the PART_* bits of the same parts. */
+QSTATIC_ASSERT(qs_bits_are_parts, QS_DIFFUSE == PART_DIFFUSE && QS_LOBE == PART_LOBE);
 QFN int material_fs_parts(const SceneView* s, int mat, int method) {
 #if QF_QS
   if (method == METHOD_QS) return s->mats[mat].qs_mask & PART_NONSPEC;

@@ -218,7 +218,7 @@ typedef struct {
 
 /* A deposited photon, 48 bytes. After the kd-tree build (host/photon) the
  * array is a left-balanced implicit tree: node i has children 2i+1, 2i+2 and
- * splits on axis `flags & 3`. */
+ * splits on axis `flags & PHOTON_AXIS_MASK`. */
 typedef struct {
   float pos[3];
   int tag;      /* TAG_E0, TAG_EQC, TAG_ED (method.md section 4) */
@@ -228,6 +228,7 @@ typedef struct {
   int nrm;      /* surface normal, octahedral 2 x 16 bits (photon_nrm_*) */
 } Photon;
 
+#define PHOTON_AXIS_MASK 3 /* Photon.flags after the kd-tree build: split axis 0, 1 or 2 */
 #define TAG_E0 0
 #define TAG_EQC 1
 #define TAG_ED 2

@@ -10,6 +10,7 @@
 #include <random>
 #include <vector>
 
+#include "kernels/shared/bsdf.h"
 #include "kernels/shared/camera_rules.h"
 
 namespace {
@@ -52,9 +53,9 @@ TEST(CameraRules, QuasiSpecularPartNeverMeetsEd) {
 }
 
 TEST(CameraRules, PartsSelection) {
-  EXPECT_EQ(rule_parts(RULE_FULL, 1, 2), 3);
-  EXPECT_EQ(rule_parts(RULE_FD, 1, 2), 1);
-  EXPECT_EQ(rule_parts(RULE_NONE, 1, 2), 0);
+  EXPECT_EQ(rule_parts(RULE_FULL, PART_DIFFUSE, PART_LOBE), PART_DIFFUSE | PART_LOBE);
+  EXPECT_EQ(rule_parts(RULE_FD, PART_DIFFUSE, PART_LOBE), PART_DIFFUSE);
+  EXPECT_EQ(rule_parts(RULE_NONE, PART_DIFFUSE, PART_LOBE), 0);
 }
 
 // ---- The walk over random operators ----------------------------------------

@@ -56,7 +56,7 @@ void check_tree(const std::vector<Photon>& tree, int n_before) {
     // Every ancestor's split must put this node on the right side.
     for (int c = i; c > 0;) {
       int a = (c - 1) / 2;
-      int axis = tree[a].flags & 3;
+      int axis = tree[a].flags & PHOTON_AXIS_MASK;
       if (c == 2 * a + 1)
         ASSERT_LE(p.pos[axis], tree[a].pos[axis]) << "node " << i << " ancestor " << a;
       else
