@@ -41,7 +41,6 @@ struct ImageTexture {
 struct SensorMesh {
   std::string name;
   int first_prim = 0, prim_count = 0;
-  int tex_res = 64;  // resolution of its per-triangle irradiance texture
   // Transparent: every ray crosses it unchanged (the built-in index-matched
   // material); it records the photons crossing it, by the side they come from.
   bool transparent = false;

@@ -204,13 +204,18 @@ void add_object(const JNode& o, size_t index, Scene& scene, const SceneLimits& l
 
   std::string name = o.has("name") ? o.at("name").string() : "object" + std::to_string(index);
   bool sensor = false, transparent = false;
-  int tex_res = 64;
   if (o.has("sensor")) {
     JNode s = o.at("sensor");
     if (s.json().is_object()) {
       s.allow_keys({"tex_res", "transparent"});
       sensor = true;
-      tex_res = s.integer_or("tex_res", 64, 1, 4096);
+      // Deprecated: it never had an effect (an illuminance map holds one value
+      // per triangle, host/photon/illuminance.h). Still accepted, so that older
+      // scenes load, with a warning that names it.
+      if (s.has("tex_res"))
+        scene.warnings.push_back(s.at("tex_res").path() +
+                                 ": \"tex_res\" is deprecated and ignored: an illuminance map holds one value per "
+                                 "triangle (subdivide the mesh for a finer map)");
       transparent = s.boolean_or("transparent", false);
     } else {
       sensor = s.boolean();
@@ -263,7 +268,6 @@ void add_object(const JNode& o, size_t index, Scene& scene, const SceneLimits& l
     s.name = name;
     s.first_prim = int(scene.shade.size());
     s.prim_count = int(keep.size());
-    s.tex_res = tex_res;
     s.transparent = transparent;
     scene.sensors.push_back(s);
   }

@@ -328,6 +328,14 @@ TEST(SceneShapes, BoxTransformAndOutwardFaces) {
   EXPECT_NEAR(hi[2], 1.0f, 1e-5f);
 }
 
+TEST(SceneShapes, SensorWithoutTexResWarnsNothing) {
+  Scene s = load_text(scene_text(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}})",
+                                 std::string("[") + kLight + R"(, {"shape": "sphere", "center": [1, 2, 3], "radius": 0.5,
+                                   "material": "m", "sensor": {"transparent": false}, "name": "ball"}])"));
+  ASSERT_EQ(s.sensors.size(), 1u);
+  EXPECT_TRUE(s.warnings.empty()) << s.warnings[0];
+}
+
 TEST(SceneShapes, IcosphereSmoothOutward) {
   Scene s = load_text(scene_text(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}})",
                                  std::string("[") + kLight + R"(, {"shape": "sphere", "center": [1, 2, 3], "radius": 0.5,
@@ -337,7 +345,11 @@ TEST(SceneShapes, IcosphereSmoothOutward) {
   EXPECT_EQ(s.sensors[0].name, "ball");
   EXPECT_EQ(s.sensors[0].first_prim, 2);
   EXPECT_EQ(s.sensors[0].prim_count, 320);
-  EXPECT_EQ(s.sensors[0].tex_res, 16);
+  // tex_res is deprecated (it never had an effect): accepted, with a warning
+  // that names it by its JSON pointer.
+  ASSERT_EQ(s.warnings.size(), 1u);
+  EXPECT_NE(s.warnings[0].find("/objects/1/sensor/tex_res"), std::string::npos) << s.warnings[0];
+  EXPECT_NE(s.warnings[0].find("deprecated"), std::string::npos) << s.warnings[0];
   const vec3 c = v3(1, 2, 3);
   for (size_t t = 2; t < s.triangle_count(); ++t) {
     const TriShade& sh = s.shade[t];
