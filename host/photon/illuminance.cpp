@@ -1,7 +1,5 @@
 #include "photon/illuminance.h"
 
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -10,8 +8,6 @@
 
 #include "image/image_io.h"
 #include "io/files.h"
-#include "kernels/shared/intersect.h"
-#include "kernels/shared/photon_nrm.h"
 
 namespace quasar {
 
@@ -35,7 +31,6 @@ IlluminanceMaps::IlluminanceMaps(const Scene& scene, const DeviceScene& dev)
       const float* q = &scene.tri_pos[(size_t)t * 9];
       ng_[t] = vnormalize(vcross(vsub(v3a(q + 3), v3a(q)), vsub(v3a(q + 6), v3a(q))));
     }
-  probe_ = 1e-4f * dev.radius;
 }
 
 std::vector<double> IlluminanceMaps::sums() const {
@@ -59,21 +54,19 @@ void IlluminanceMaps::set_sums(const std::vector<double>& sums) {
   passes_ = (long long)*it;
 }
 
-void IlluminanceMaps::add_pass(std::vector<Photon>& photons, bool keep_direct) {
-  // Which triangle each photon lies on: a short ray from just above the
-  // photon back along its incoming direction, through the host build of the
-  // traversal (the photon does not carry its triangle). Volume photons lie on
-  // no surface: a sensor just beside one must not claim it.
+void IlluminanceMaps::add_pass(std::vector<Photon>& photons, const std::vector<int>& leaf_prims, bool keep_direct) {
+  if (leaf_prims.size() != photons.size())
+    throw std::invalid_argument("IlluminanceMaps::add_pass: " + std::to_string(leaf_prims.size()) +
+                                " triangles for " + std::to_string(photons.size()) + " photons");
+  // The scene triangle each photon lies on, as the photon kernel hit it;
+  // volume photons (-1) lie on no surface, and no sensor claims them.
+  const int leaves = (int)dev_.leaf_to_scene.size();
   std::vector<int> tri(photons.size(), -1);
-  tbb::parallel_for(size_t(0), photons.size(), [&](size_t i) {
-    const Photon& p = photons[i];
-    if (p.nrm == PHOTON_NRM_NONE) return;
-    vec3 wi = v3a(p.wi), pos = v3a(p.pos);
-    vec3 o = vmadd(pos, wi, probe_);
-    Hit h;
-    if (bvh_intersect(dev_.bvh.nodes.data(), dev_.bvh.tris.data(), o, vneg(wi), 2.0f * probe_, &h))
-      tri[i] = dev_.leaf_to_scene[h.prim];
-  });
+  for (size_t i = 0; i < photons.size(); ++i) {
+    const int leaf = leaf_prims[i];
+    if (leaf >= leaves) throw std::out_of_range("IlluminanceMaps::add_pass: triangle " + std::to_string(leaf));
+    if (leaf >= 0) tri[i] = dev_.leaf_to_scene[(size_t)leaf];
+  }
   std::vector<double> pass_lum(sensors_.size() * 2, 0.0);  // this pass, per sensor x (front, back)
   size_t out = 0;
   for (size_t i = 0; i < photons.size(); ++i) {

@@ -25,10 +25,13 @@ class IlluminanceMaps {
   bool empty() const { return sensors_.empty(); }
 
   // Adds one pass: photons as read back (before the canonical ordering,
-  // tag still carrying the event number). Removes from `photons` those that
-  // only the sensors needed: direct photons (event 0) unless `keep_direct`,
-  // and every crossing of a transparent sensor (no scattering event).
-  void add_pass(std::vector<Photon>& photons, bool keep_direct);
+  // tag still carrying the event number), with the triangle each lies on as
+  // the photon kernel wrote it (`leaf_prims[i]`, a BVH leaf index, -1 for a
+  // volume photon: kernels/shared/photon_tracer.h, photon_write). Removes from
+  // `photons` those that only the sensors needed: direct photons (event 0)
+  // unless `keep_direct`, and every crossing of a transparent sensor (no
+  // scattering event).
+  void add_pass(std::vector<Photon>& photons, const std::vector<int>& leaf_prims, bool keep_direct);
 
   enum Side { kBoth = 0, kFront = 1, kBack = 2 };
 
@@ -69,7 +72,6 @@ class IlluminanceMaps {
   std::vector<vec3> ng_;           // per scene triangle, unit geometric normal (sensors only)
   std::vector<double> pass_sum_, pass_sum2_;  // per sensor x side (kBoth..kBack): per-pass mean luminance
   long long passes_ = 0;
-  float probe_ = 1e-4f;            // ray probe length to find a photon's triangle
 };
 
 }  // namespace quasar

@@ -63,6 +63,7 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
     char what[96];
     std::snprintf(what, sizeof what, "photon buffer (%lld photons of %zu bytes)", cap, sizeof(Photon));
     photon_buf_ = cl_.buffer(what, (size_t)cap * sizeof(Photon));
+    photon_prim_buf_ = photon_prim_buffer(cap);
     photon_count_buf_ = cl_.buffer("photon counters", PHOTON_STAT_COUNT * sizeof(cl_uint));
     if (!scene.sensors.empty()) illum_ = std::make_unique<IlluminanceMaps>(scene, *dev_);
   } else {
@@ -89,6 +90,14 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
 }
 
 Renderer::~Renderer() = default;
+
+// The photon kernel's triangle per record, for `cap` records: written only in
+// sensor scenes (FEAT_SENSORS); otherwise a placeholder the kernel never touches.
+cl::Buffer Renderer::photon_prim_buffer(long long cap) {
+  const bool sensors = !scene_.sensors.empty();
+  return cl_.buffer(sensors ? "photon triangles (sensor meshes)" : "photon triangles (unused)",
+                    (sensors ? (size_t)cap : 1) * sizeof(cl_int));
+}
 
 cl::NDRange Renderer::global_size(long long n) const {
   return cl::NDRange((size_t)((n + local_size_ - 1) / local_size_ * local_size_));
@@ -166,6 +175,7 @@ void Renderer::photon_pass(long long pass, PassStats& st) {
     q.enqueueWriteBuffer(params_buf_, CL_TRUE, 0, sizeof p, &p);
     photon_kernel_.setArg(karg + 2, photon_buf_);
     photon_kernel_.setArg(karg + 3, photon_count_buf_);
+    photon_kernel_.setArg(karg + 4, photon_prim_buf_);
     // Launches of at most 2^22 photons keep each kernel short (watchdogs,
     // interrupt latency) and the counters of cut paths within a uint
     // (kernels/shared/types.h, PHOTON_STAT_*): they are read and reset after
@@ -200,12 +210,18 @@ void Renderer::photon_pass(long long pass, PassStats& st) {
     char what[96];
     std::snprintf(what, sizeof what, "photon buffer (%lld photons of %zu bytes)", need, sizeof(Photon));
     photon_buf_ = cl_.buffer(what, (size_t)need * sizeof(Photon));
+    photon_prim_buf_ = photon_prim_buffer(need);
     opt_.max_stored = need;
     p.max_photons = (int)need;
   }
   if (!photons_.empty())
     q.enqueueReadBuffer(photon_buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
-  if (illum_) illum_->add_pass(photons_, opt_.photon_direct);
+  if (illum_) {
+    photon_prims_.resize(photons_.size());
+    if (!photons_.empty())
+      q.enqueueReadBuffer(photon_prim_buf_, CL_TRUE, 0, photon_prims_.size() * sizeof(cl_int), photon_prims_.data());
+    illum_->add_pass(photons_, photon_prims_, opt_.photon_direct);
+  }
   canonical_photon_order(photons_);
   // The faster layout for this BDD (bench/bench_tags, docs/method-notes.md):
   // at BDD 0 every camera vertex needs all components, and one tree holding

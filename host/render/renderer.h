@@ -65,6 +65,7 @@ class Renderer {
   void per_component_trees();
   RenderParams make_params(long long pass) const;
   cl::NDRange global_size(long long n) const;
+  cl::Buffer photon_prim_buffer(long long cap);
 
   const Scene& scene_;
   CameraDesc camera_;  // the scene's camera with the resolution override applied
@@ -76,7 +77,9 @@ class Renderer {
   cl::Kernel camera_kernel_, photon_kernel_;
   cl::Buffer params_buf_, out_buf_, bad_buf_, rays_buf_;
   cl::Buffer photon_buf_, photon_count_buf_;
+  cl::Buffer photon_prim_buf_;     // the triangle of each photon record (sensor scenes; else one int)
   std::vector<Photon> photons_;
+  std::vector<cl_int> photon_prims_;  // read back for the illuminance maps
   long long photons_in_tree_ = 0, photons_emitted_ = 0;
   int tag_start_[4] = {0, 0, 0, 0};  // per-component trees in photons_ (RenderParams.tag_start)
   std::unique_ptr<IlluminanceMaps> illum_;  // sensor meshes, photon methods only

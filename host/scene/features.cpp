@@ -26,7 +26,7 @@ std::string feature_names(uint32_t mask) {
       {FEAT_LOBE, "lobe"},                {FEAT_MIRROR, "mirror"},
       {FEAT_DIELECTRIC, "dielectric"},    {FEAT_POINT_LIGHT, "point"},
       {FEAT_DIRECTIONAL_LIGHT, "directional"}, {FEAT_QS, "qs"},
-      {FEAT_MEDIA, "media"},
+      {FEAT_MEDIA, "media"},              {FEAT_SENSORS, "sensors"},
   };
   std::string s;
   for (const auto& n : kNames) {

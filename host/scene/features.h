@@ -14,7 +14,8 @@
 namespace quasar {
 
 // The features the given materials and lights need. Area lights need no bit;
-// FEAT_MEDIA is set by the loader when an object has a "medium".
+// FEAT_MEDIA is set by the loader when an object has a "medium" (or is a
+// transparent sensor), FEAT_SENSORS when an object is a sensor.
 uint32_t scene_features(const std::vector<Material>& materials, const std::vector<Light>& lights);
 
 // "checker|lobe|qs" (or "none"), for logs and cache-key descriptions.

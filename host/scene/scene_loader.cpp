@@ -487,6 +487,7 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
   bool transparent_sensors = false;
   for (const SensorMesh& sm : scene.sensors) transparent_sensors = transparent_sensors || sm.transparent;
   if (!scene.media.empty() || transparent_sensors) scene.features |= FEAT_MEDIA;
+  if (!scene.sensors.empty()) scene.features |= FEAT_SENSORS;
   return scene;
 }
 

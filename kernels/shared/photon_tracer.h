@@ -49,9 +49,13 @@ QFN int photon_next_tag(int tag, int part, int fs_parts) {
  * a sensor record. Deposits arrive in any order (atomic counter); the path
  * index in flags and the event number above the tag let the host restore one
  * canonical order, so a render is deterministic for a given seed
- * (host/photon/photon_order.cpp clears both before the tree build). */
-QFN void photon_write(QG Photon* out, QG uint* counter, int max_photons, vec3 pos, int tag, int events, vec3 power,
-                      uint index, vec3 wi, int nrm) {
+ * (host/photon/photon_order.cpp clears both before the tree build). With
+ * sensors in the scene (QF_SENSORS), prim_out[slot] gets the triangle the
+ * record lies on (leaf index, as SurfaceHit.prim) or -1 for a volume photon,
+ * from which the host's illuminance maps take the sensor triangle
+ * (host/photon/illuminance.cpp); without sensors prim_out is never written. */
+QFN void photon_write(QG Photon* out, QG int* prim_out, QG uint* counter, int max_photons, vec3 pos, int tag,
+                      int events, vec3 power, uint index, vec3 wi, int nrm, int prim) {
   uint slot = atomic_inc(&counter[PHOTON_STAT_STORED]);
   if (slot >= (uint)max_photons) return;
   QG Photon* ph = &out[slot];
@@ -61,6 +65,9 @@ QFN void photon_write(QG Photon* out, QG uint* counter, int max_photons, vec3 po
   ph->flags = (int)index;
   vstore3(ph->wi, wi);
   ph->nrm = nrm;
+#if QF_SENSORS
+  prim_out[slot] = prim;
+#endif
 }
 
 /* Counts a photon path that `step` (DEPTH_STOP or DEPTH_SAFETY) ended with
@@ -78,11 +85,12 @@ QFN void photon_count_cut(QG uint* counter, int step, vec3 power, vec3 emitted) 
 }
 
 /* Traces photon `index` of pass `pass` and deposits it through `counter`
- * (counter[PHOTON_STAT_STORED]; the others count cut paths). Photons beyond
+ * (counter[PHOTON_STAT_STORED]; the others count cut paths), each record's
+ * triangle in prim_out (photon_write). Photons beyond
  * max_photons are not written but still counted, so the host sees the
  * overflow and never drops photons silently. The walk (path_walk.h) brings
  * the photon from event to event; here are the tags, deposits and counters. */
-QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* counter) {
+QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG int* prim_out, QG uint* counter) {
   QC const RenderParams* p = s->p;
   Rng rng = rng_make((uint)p->seed, (uint)p->pass, index, RNG_DOMAIN_PHOTON);
   PhotonStart ps;
@@ -93,7 +101,7 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
   if (vlen2(ps.n) > 0.0f) o = offset_ray_origin_scaled(o, ps.n, ps.d, p->ray_eps);
   int tag = TAG_E0;
   int deposit_direct = (p->flags & PARAM_PHOTON_DIRECT) != 0;
-  int sensors = (p->flags & PARAM_SENSORS) != 0;
+  int sensors = QF_SENSORS && (p->flags & PARAM_SENSORS) != 0;
   PathState w = walk_photon_start(o, ps.d, emitted);
   PathVertex v;
   for (;;) {
@@ -103,8 +111,8 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
      * photon crossing it (the host sorts crossings by side and keeps them
      * out of the photon map, host/photon/illuminance.cpp). */
     if (sensor && v.null_boundary)
-      photon_write(out, counter, p->max_photons, v.p, tag, w.events, w.T, index, vneg(v.d),
-                   photon_nrm_encode(v.sh.ng));
+      photon_write(out, prim_out, counter, p->max_photons, v.p, tag, w.events, w.T, index, vneg(v.d),
+                   photon_nrm_encode(v.sh.ng), v.sh.prim);
     if (v.at == VERTEX_SURFACE && v.scatterable) {
       int nonspec = v.b.spec_kind != SPEC_DIELECTRIC &&
                     (bsdf_part_albedo(&v.b, PART_DIFFUSE) > 0.0f || bsdf_part_albedo(&v.b, PART_LOBE) > 0.0f);
@@ -113,8 +121,8 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
        * photon map what the map must not hold (host/photon/illuminance.cpp).
        * A photon the depth rule stops here is still deposited. */
       if ((nonspec && (w.events > 0 || deposit_direct)) || sensor)
-        photon_write(out, counter, p->max_photons, v.p, tag, w.events, w.T, index, vneg(v.d),
-                     photon_nrm_encode(v.sh.ng));
+        photon_write(out, prim_out, counter, p->max_photons, v.p, tag, w.events, w.T, index, vneg(v.d),
+                     photon_nrm_encode(v.sh.ng), v.sh.prim);
     }
     if (ev == WALK_CROSSED) continue;
     if (ev == WALK_STOPPED || ev == WALK_SAFETY) {
@@ -124,8 +132,8 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG uint* c
     }
     if (ev == WALK_VOLUME) {
       if (w.events > 0 || deposit_direct)
-        photon_write(out, counter, p->max_photons, v.p, tag, w.events, vmul(w.T, v.ff.weight), index, vneg(v.d),
-                     PHOTON_NRM_NONE);
+        photon_write(out, prim_out, counter, p->max_photons, v.p, tag, w.events, vmul(w.T, v.ff.weight), index,
+                     vneg(v.d), PHOTON_NRM_NONE, -1);
       if (!walk_scatter(s, &w, &v, &rng)) break;
       tag = medium_is_fs(&s->media[w.med], p->method) ? (tag == TAG_ED ? TAG_ED : TAG_EQC) : TAG_ED;
       continue;
