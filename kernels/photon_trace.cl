@@ -1,7 +1,7 @@
 #line 2 "photon_trace.cl"
 /* photon_trace.cl: one work-item per emitted photon (shared/photon_tracer.h).
  * prims: each record's triangle, written only in a program built with
- * sensors (QF_SENSORS); otherwise any buffer (the host passes one int). */
+ * sensors (QF_SENSORS); otherwise NULL. */
 #include "shared/photon_tracer.h"
 
 __kernel void photon_trace(SCENE_VIEW_ARGS, uint first_index, uint count, __global Photon* out,

@@ -166,7 +166,7 @@ CheckResult check_walk(const DeviceInfo& dev, const CheckOptions&) {
                  &host_out[rec * i]);
       // The first step where host and device differ, if any: an integer
       // field (event, kind, medium, event count) must never be the first to
-      // differ, and a float field only by rounding (kMaxUlp), since the
+      // differ, and a float field only by rounding (kMaxRel), since the
       // step's inputs were bit-identical up to there.
       for (int st = 0; st < WALK_PROBE_STEPS; ++st) {
         const float* h = &host_out[rec * i + (size_t)st * WALK_REC_FLOATS];

@@ -23,8 +23,7 @@ struct DeviceScene {
   cl::Buffer nodes, tris, shade_buf, mats, lights, emit, tex, texels;
   cl::Buffer media;  // empty (no allocation) when the scene has no media
 
-  // Builds the BVH and uploads everything. `features_override` (when not
-  // ~0u) replaces the scene's mask (tests compile a reduced or full set).
+  // Builds the BVH and uploads everything; `features` is the scene's mask.
   DeviceScene(const Scene& scene, ClContext& cl);
 
   // Sets kernel arguments 1..9 (SCENE_VIEW_ARGS after params) and returns 10,

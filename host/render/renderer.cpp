@@ -91,12 +91,12 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
 
 Renderer::~Renderer() = default;
 
-// The photon kernel's triangle per record, for `cap` records: written only in
-// sensor scenes (FEAT_SENSORS); otherwise a placeholder the kernel never touches.
+// The photon kernel's triangle per record, for `cap` records: only sensor
+// scenes (FEAT_SENSORS) have one; elsewhere the kernel gets a NULL pointer it
+// never touches.
 cl::Buffer Renderer::photon_prim_buffer(long long cap) {
-  const bool sensors = !scene_.sensors.empty();
-  return cl_.buffer(sensors ? "photon triangles (sensor meshes)" : "photon triangles (unused)",
-                    (sensors ? (size_t)cap : 1) * sizeof(cl_int));
+  if (scene_.sensors.empty()) return cl::Buffer();
+  return cl_.buffer("photon triangles (sensor meshes)", (size_t)cap * sizeof(cl_int));
 }
 
 cl::NDRange Renderer::global_size(long long n) const {
@@ -175,7 +175,8 @@ void Renderer::photon_pass(long long pass, PassStats& st) {
     q.enqueueWriteBuffer(params_buf_, CL_TRUE, 0, sizeof p, &p);
     photon_kernel_.setArg(karg + 2, photon_buf_);
     photon_kernel_.setArg(karg + 3, photon_count_buf_);
-    photon_kernel_.setArg(karg + 4, photon_prim_buf_);
+    if (photon_prim_buf_()) photon_kernel_.setArg(karg + 4, photon_prim_buf_);
+    else photon_kernel_.setArg(karg + 4, sizeof(cl_mem), nullptr);  // OpenCL 1.2: a NULL __global pointer
     // Launches of at most 2^22 photons keep each kernel short (watchdogs,
     // interrupt latency) and the counters of cut paths within a uint
     // (kernels/shared/types.h, PHOTON_STAT_*): they are read and reset after

@@ -77,7 +77,7 @@ class Renderer {
   cl::Kernel camera_kernel_, photon_kernel_;
   cl::Buffer params_buf_, out_buf_, bad_buf_, rays_buf_;
   cl::Buffer photon_buf_, photon_count_buf_;
-  cl::Buffer photon_prim_buf_;     // the triangle of each photon record (sensor scenes; else one int)
+  cl::Buffer photon_prim_buf_;     // the triangle of each photon record (sensor scenes only)
   std::vector<Photon> photons_;
   std::vector<cl_int> photon_prims_;  // read back for the illuminance maps
   long long photons_in_tree_ = 0, photons_emitted_ = 0;

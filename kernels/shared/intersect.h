@@ -30,7 +30,7 @@
  *    Direction components below RAY_INV_SMALL (exact zeros of axis-parallel
  *    rays included) use the finite reciprocal +-RAY_INV_BIG. The builder pads
  *    every node box outward by about 8 ulps plus an absolute 1e-10
- *    (bvh_build.cpp, pad_box), so a ray lying exactly in a box's face plane
+ *    (bvh_build.cpp, pad_down and pad_up), so a ray lying exactly in a box's face plane
  *    still sees a slab of width >= 1e-10 and so an exit distance >= 1e10; the
  *    same 1e-10 covers the drift (< 1e-20 t) of replacing a tiny component.
  *  - Ranges: hits have 0 < t <= tmax. No INFINITY anywhere: kernels may be built

@@ -26,7 +26,7 @@ QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
   sh.mat = ts->material;
   sh.light = ts->light;
   /* The renderer stores TriShade in BVH leaf order and sets TriVerts.prim to
-   * the leaf index (host/render/scene_upload.cpp), so h.prim indexes both. */
+   * the leaf index (host/render/device_scene.cpp), so h.prim indexes both. */
   QG const TriVerts* tv = &s->tris[h.prim];
   vec3 p0 = v3ga(tv->p0), p1 = v3ga(tv->p1), p2 = v3ga(tv->p2);
   vec3 ng = vnormalize(vcross(vsub(p1, p0), vsub(p2, p0)));
