@@ -21,6 +21,25 @@ TEST(Features, PlainSceneCompilesNothingExtra) {
   ASSERT_FALSE(r.builds().empty());
   for (auto& b : r.builds()) EXPECT_NE(b.options.find("-DQUASAR_FEATURES=0x0u"), std::string::npos) << b.options;
   EXPECT_FALSE(has_allocation(cl, "medi")) << "a scene without media allocates medium storage";
+  EXPECT_FALSE(has_allocation(cl, "photon triangles")) << "a scene without sensors allocates photon triangles";
+}
+
+// Sensor meshes: the photon program writes each record's triangle (for the
+// illuminance maps) into a buffer that only sensor scenes have.
+TEST(Features, SensorsOnlyWhereTheSceneHasThem) {
+  Scene scene = load_scene(std::string(QUASAR_SOURCE_DIR) + "/tests/data/sensor_dome.json");
+  ASSERT_FALSE(scene.sensors.empty());
+  EXPECT_TRUE(scene.features & FEAT_SENSORS) << feature_names(scene.features);
+  EXPECT_FALSE(load_scene(scene_path("cornell_box.json")).features & FEAT_SENSORS);
+  ClContext cl(test_context().info());
+  RenderOptions o;
+  o.method = Method::Standard;
+  o.photons = 1000;
+  Renderer r(scene, cl, o);
+  char want[64];
+  std::snprintf(want, sizeof want, "-DQUASAR_FEATURES=0x%xu", scene.features);
+  for (auto& b : r.builds()) EXPECT_NE(b.options.find(want), std::string::npos) << b.options;
+  EXPECT_TRUE(has_allocation(cl, "photon triangles"));
 }
 
 TEST(Features, QuasiSpecularCodeOnlyForQsMethod) {
