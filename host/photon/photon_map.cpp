@@ -12,10 +12,14 @@ namespace quasar {
 // Retraces of one pass before an overflowing photon buffer is an error.
 constexpr int kMaxOverflowRetries = 3;
 
-static cl::Buffer photon_buffer(ClContext& cl, long long capacity) {
+// The photon records and, in sensor scenes, the triangle of each; elsewhere
+// the kernel gets a NULL pointer it never touches.
+void PhotonMap::allocate(long long capacity) {
   char what[96];
   std::snprintf(what, sizeof what, "photon buffer (%lld photons of %zu bytes)", capacity, sizeof(Photon));
-  return cl.buffer(what, (size_t)capacity * sizeof(Photon));
+  buf_ = cl_.buffer(what, (size_t)capacity * sizeof(Photon));
+  if (opt_.sensors) prims_buf_ = cl_.buffer("photon triangles (sensor meshes)", (size_t)capacity * sizeof(cl_int));
+  capacity_ = capacity;
 }
 
 PhotonMap::PhotonMap(ClContext& cl, const DeviceScene& dev, const std::string& program_options,
@@ -24,8 +28,7 @@ PhotonMap::PhotonMap(ClContext& cl, const DeviceScene& dev, const std::string& p
   prog_ = cl_.build("photon_trace.cl", program_options, report);
   kernel_ = cl::Kernel(prog_, "photon_trace");
   local_size_ = work_group_size(kernel_, cl_);
-  capacity_ = opt_.capacity > 0 ? opt_.capacity : kPhotonCapacityPerEmitted * opt_.photons;
-  buf_ = photon_buffer(cl_, capacity_);
+  allocate(opt_.capacity);
   counters_ = cl_.buffer("photon counters", PHOTON_STAT_COUNT * sizeof(cl_uint));
   params_ = cl_.buffer("photon pass parameters", sizeof(RenderParams), nullptr, CL_MEM_READ_ONLY);
 }
@@ -37,8 +40,7 @@ void PhotonMap::fill_params(RenderParams& p) const {
   for (int t = 0; t < 4; ++t) p.tag_start[t] = tag_start_[t];
 }
 
-PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass,
-                                  const std::function<void(std::vector<Photon>&)>& deposited) {
+PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposited& deposited) {
   auto& q = cl_.queue();
   const long long n = opt_.photons;
   PhotonPassCounts c;
@@ -49,6 +51,8 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass,
     q.enqueueWriteBuffer(params_, CL_TRUE, 0, sizeof p, &p);
     kernel_.setArg(karg + 2, buf_);
     kernel_.setArg(karg + 3, counters_);
+    if (prims_buf_()) kernel_.setArg(karg + 4, prims_buf_);
+    else kernel_.setArg(karg + 4, sizeof(cl_mem), nullptr);  // OpenCL 1.2: a NULL __global pointer
     // The counters of cut paths are read and reset after each launch; the
     // deposit counter runs on.
     cl_uint stored = 0;
@@ -77,12 +81,13 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass,
     std::fprintf(stderr, "photon buffer overflow in pass %lld: %u photons deposited, capacity %d; growing to %lld\n",
                  pass, stored, p.max_photons, need);
     if (attempt >= kMaxOverflowRetries) throw std::runtime_error("photon buffer keeps overflowing");
-    buf_ = photon_buffer(cl_, need);
-    capacity_ = need;
+    allocate(need);
     p.max_photons = (int)need;
   }
   if (!photons_.empty()) q.enqueueReadBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
-  if (deposited) deposited(photons_);
+  prims_.assign(prims_buf_() ? photons_.size() : 0, -1);
+  if (!prims_.empty()) q.enqueueReadBuffer(prims_buf_, CL_TRUE, 0, prims_.size() * sizeof(cl_int), prims_.data());
+  if (deposited) deposited(photons_, prims_);
   canonical_photon_order(photons_);
   // The faster layout for this BDD (bench/bench_tags, docs/method-notes.md):
   // at BDD 0 every camera vertex needs all components, and one tree holding

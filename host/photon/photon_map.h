@@ -15,11 +15,6 @@
 
 namespace quasar {
 
-// The photon buffer's capacity, in photons per photon emitted, unless the
-// user gives one (--max-stored): a photon deposits at each diffuse vertex of
-// its path, and a Cornell box stores about 2.5 per photon emitted. An
-// overflow only costs a retrace of the pass.
-constexpr long long kPhotonCapacityPerEmitted = 4;
 // Photons per kernel launch: keeps each launch short (watchdogs, interrupt
 // latency) and the per-launch counters of cut paths within a uint
 // (kernels/shared/types.h, PHOTON_STAT_*).
@@ -27,8 +22,11 @@ constexpr long long kPhotonLaunch = 1 << 22;
 
 struct PhotonMapOptions {
   long long photons = 0;   // emitted per pass
-  long long capacity = 0;  // initial buffer capacity in photons (0: kPhotonCapacityPerEmitted x photons)
+  long long capacity = 0;  // initial buffer capacity in photons (photon_buffer_capacity, render_options.h)
   int bdd = 0;             // backward diffuse depth: chooses the tree layout
+  // The scene has sensor meshes (FEAT_SENSORS): the kernel also writes the
+  // triangle of each photon record (a BVH leaf index, -1 in a volume).
+  bool sensors = false;
 };
 
 struct PhotonPassCounts {
@@ -47,10 +45,11 @@ class PhotonMap {
 
   // Traces one pass with `params` (the render's, for this pass), and leaves
   // its tree in buffer(). `deposited`, when set, sees the photons as the
-  // kernel stored them, before they are reordered, and may remove some (the
-  // illuminance maps take those only the sensors need).
-  PhotonPassCounts trace(RenderParams params, long long pass,
-                         const std::function<void(std::vector<Photon>&)>& deposited);
+  // kernel stored them, before they are reordered, with their triangles
+  // (sensor scenes; else empty), and may remove some (the illuminance maps
+  // take those only the sensors need).
+  using Deposited = std::function<void(std::vector<Photon>&, const std::vector<int>&)>;
+  PhotonPassCounts trace(RenderParams params, long long pass, const Deposited& deposited);
 
   // What the camera kernel needs to find the tree: the photon count, the
   // scale of a photon's power, the per-component tree starts.
@@ -62,6 +61,7 @@ class PhotonMap {
 
  private:
   void per_component_trees();
+  void allocate(long long capacity);
 
   ClContext& cl_;
   const DeviceScene& dev_;
@@ -69,6 +69,8 @@ class PhotonMap {
   cl::Program prog_;
   cl::Kernel kernel_;
   cl::Buffer buf_, counters_, params_;
+  cl::Buffer prims_buf_;            // sensor scenes only
+  std::vector<int> prims_;          // read back for `deposited`
   long long capacity_ = 0;
   size_t local_size_ = 64;
   std::vector<Photon> photons_;     // the last pass's, in tree order

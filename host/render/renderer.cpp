@@ -4,7 +4,6 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
-#include <functional>
 #include <cstdio>
 #include <stdexcept>
 
@@ -55,8 +54,9 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
     camera_kernel_ = cl::Kernel(camera_prog_, "camera_trace");
     PhotonMapOptions po;
     po.photons = opt_.photons;
-    po.capacity = opt_.max_stored;
+    po.capacity = photon_buffer_capacity(opt_);
     po.bdd = opt_.bdd;
+    po.sensors = !scene.sensors.empty();
     photon_map_ = std::make_unique<PhotonMap>(cl_, *dev_, options, po, &rep);
     builds_.push_back(rep);
     if (!scene.sensors.empty()) illum_ = std::make_unique<IlluminanceMaps>(scene, *dev_);
@@ -145,8 +145,11 @@ RenderParams Renderer::make_params(long long pass) const {
 
 void Renderer::photon_pass(long long pass, PassStats& st) {
   auto t0 = std::chrono::steady_clock::now();
-  std::function<void(std::vector<Photon>&)> deposited;
-  if (illum_) deposited = [&](std::vector<Photon>& ph) { illum_->add_pass(ph, opt_.photon_direct); };
+  PhotonMap::Deposited deposited;
+  if (illum_)
+    deposited = [&](std::vector<Photon>& ph, const std::vector<int>& prims) {
+      illum_->add_pass(ph, prims, opt_.photon_direct);
+    };
   PhotonPassCounts c = photon_map_->trace(make_params(pass), pass, deposited);
   st.photons_emitted = c.emitted;
   st.photons_stored = c.stored;
