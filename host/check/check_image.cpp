@@ -1,10 +1,11 @@
 // The whole-image check: the path tracer renders --scene on the device and on
-// the reference device (the first PoCL device; with another seed, so the two
-// estimates are independent), and the images are compared block by block
-// with z-scores from the pass-to-pass variance (check/block_compare.h), at
-// the family-wise level 1e-3 of z_bound. When PoCL is the device itself (or
-// there is no PoCL), it is compared with itself under another seed, and the
-// detail says so: that checks the statistics, not the device.
+// the reference device (the first PoCL device other than the one checked;
+// with another seed, so the two estimates are independent), and the images
+// are compared block by block with z-scores from the pass-to-pass variance
+// (check/block_compare.h), at the family-wise level 1e-3 of z_bound. When the
+// device is the only PoCL device (or there is no PoCL), it is compared with
+// itself under another seed, and the detail says so: that checks the
+// statistics, not the device (POCL_DEVICES="basic pthread" gives PoCL two).
 #include <cstdio>
 #include <fstream>
 #include <map>
@@ -54,12 +55,12 @@ CheckResult check_image(const DeviceInfo& dev, const CheckOptions& opt) {
   const int passes = std::min(16, opt.spp);
   const uint32_t seed = check_seed(opt.seed), ref_seed = seed + 1000;
   std::vector<DeviceInfo> devs = opt.all_devices.empty() ? list_devices() : opt.all_devices;
+  // The reference: the first PoCL device other than this one (with PoCL the
+  // only platform, POCL_DEVICES="basic pthread" gives two, compiled by
+  // different drivers), else PoCL itself.
   const DeviceInfo* ref = nullptr;
   for (const DeviceInfo& d : devs)
-    if (is_pocl(d)) {
-      ref = &d;
-      break;
-    }
+    if (is_pocl(d) && (!ref || ref->index == dev.index)) ref = &d;
   const DeviceInfo& ref_dev = ref ? *ref : dev;
   const bool self = ref_dev.index == dev.index;
 

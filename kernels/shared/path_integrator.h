@@ -57,9 +57,26 @@ QFN vec3 nee_volume(const SceneView* s, vec3 x, vec3 d, int med, int use_mis, Rn
   return vscale(vmul(ls.li, tr), ph * w);
 }
 
+/* The reflected light of a path tracer path split the way the standard
+ * method's camera rules (camera_rules.h with Fs = 0) at BDD p->bdd assign it
+ * to layers, so that each photon-method layer has an independent estimate
+ * (tests/render/test_photon_methods.cpp): light arriving at a
+ * non-purely-specular vertex after nd_before non-specular scatterings, over
+ * spec_run purely specular ones from the emitter, is direct (spec_run 0) or
+ * caustic (E0) while nd_before <= BDD, else diffuse (Ed). Volume scattering
+ * counts as non-specular. */
+#define PT_SPLIT_DIRECT 0
+#define PT_SPLIT_E0 1
+#define PT_SPLIT_ED 2
+QFN int pt_split_class(int nd_before, int spec_run, int bdd) {
+  if (nd_before > bdd) return PT_SPLIT_ED;
+  return spec_run == 0 ? PT_SPLIT_DIRECT : PT_SPLIT_E0;
+}
+
 /* One camera path. Writes the beauty value, the directly seen emission (a
- * layer of it) and the meter's estimate of the light a user max_depth cut
- * (path_depth.h; zero without a cap). Returns 1 if the path reached the
+ * layer of it), the reflected light split as pt_split_class says (split[3],
+ * summing to beauty - emitted) and the meter's estimate of the light a user
+ * max_depth cut (path_depth.h; zero without a cap). Returns 1 if the path reached the
  * safety bound of path_depth.h (the caller counts it), else 0.
  *
  * The walk (path_walk.h) brings the path from event to event; here are only
@@ -67,9 +84,11 @@ QFN vec3 nee_volume(const SceneView* s, vec3 x, vec3 d, int med, int use_mis, Rn
  * unless every event before was purely specular), next-event estimation at
  * surface events and, in media, at volume events (MIS against the phase
  * function), and the meter's routing of what the path finds past the cap. */
-QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* beauty, vec3* emitted, vec3* cut_light,
-                          int* rays) {
+QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* beauty, vec3* emitted, vec3* split,
+                          vec3* cut_light, int* rays) {
   vec3 L = v3s(0.0f), Lemit = v3s(0.0f), Lcut = v3s(0.0f);
+  vec3 Ls[3] = {v3s(0.0f), v3s(0.0f), v3s(0.0f)}; /* L split by pt_split_class */
+  int nd = 0, spec_run = 0; /* non-specular scatterings so far; purely specular ones since the last */
   float last_pdf = 0.0f; /* solid-angle pdf of the last non-specular sample (0 after a purely specular one) */
   vec3 last_p = o;
   int safety = 0;
@@ -87,8 +106,14 @@ QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* be
          * could not have found this light: the BSDF path takes it all. */
         float wl = last_pdf > 0.0f ? mis_power(last_pdf, light_pdf(s, v.sh.light, v.sh.prim, last_p, v.sh.p, v.sh.ng))
                                    : 1.0f;
-        vec3* acc = v.cut_in ? &Lcut : &L;
-        *acc = vadd(*acc, vscale(Le, wl));
+        vec3 c = vscale(Le, wl);
+        if (v.cut_in) {
+          Lcut = vadd(Lcut, c);
+        } else {
+          L = vadd(L, c);
+          int k = pt_split_class(nd - 1, spec_run, s->p->bdd);
+          Ls[k] = vadd(Ls[k], c);
+        }
       }
     }
     if (ev == WALK_CROSSED) continue;
@@ -97,14 +122,28 @@ QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* be
       break;
     }
     vec3* acc = w.cut ? &Lcut : &L; /* light found from here on */
+    vec3* acc_split = &Ls[pt_split_class(nd, 0, s->p->bdd)]; /* its layer, unless cut */
     if (ev == WALK_VOLUME) {
-      *acc = vadd(*acc, vmul(vmul(w.T, v.ff.weight), nee_volume(s, v.p, v.d, w.med, 1, rng)));
+      vec3 c = vmul(vmul(w.T, v.ff.weight), nee_volume(s, v.p, v.d, w.med, 1, rng));
+      *acc = vadd(*acc, c);
+      if (!w.cut) *acc_split = vadd(*acc_split, c);
       if (!walk_scatter(s, &w, &v, rng)) break;
+      nd += 1;
+      spec_run = 0;
       last_pdf = hg_eval(s->media[w.med].g, vdot(v.d, w.d));
     } else {
-      if (v.b.spec_kind != SPEC_DIELECTRIC)
-        *acc = vadd(*acc, vmul(w.T, nee_direct(s, &v.sh, &v.b, v.f, v.wo_l, PART_NONSPEC, 1, w.med, rng, rays)));
+      if (v.b.spec_kind != SPEC_DIELECTRIC) {
+        vec3 c = vmul(w.T, nee_direct(s, &v.sh, &v.b, v.f, v.wo_l, PART_NONSPEC, 1, w.med, rng, rays));
+        *acc = vadd(*acc, c);
+        if (!w.cut) *acc_split = vadd(*acc_split, c);
+      }
       if (!walk_scatter(s, &w, &v, rng)) break;
+      if (v.bs.part == PART_SPEC) {
+        spec_run += 1;
+      } else {
+        nd += 1;
+        spec_run = 0;
+      }
       /* MIS needs the pdf of the whole sampling strategy (all parts). */
       last_pdf = v.bs.part == PART_SPEC ? 0.0f : bsdf_pdf(&v.b, v.wo_l, v.bs.wi, PART_DIFFUSE | PART_LOBE | PART_SPEC);
     }
@@ -113,6 +152,7 @@ QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* be
   *rays += w.rays;
   *beauty = vadd(L, Lemit);
   *emitted = Lemit;
+  for (int k = 0; k < 3; ++k) split[k] = Ls[k];
   *cut_light = Lcut;
   return safety;
 }

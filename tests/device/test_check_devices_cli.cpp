@@ -9,8 +9,10 @@
 
 namespace quasar {
 
-static int run_binary(const std::string& args, std::string* out) {
-  std::string cmd = std::string("cd '") + QUASAR_SOURCE_DIR + "' && '" + QUASAR_BINARY_DIR + "/quasar' " + args + " 2>&1";
+// `env`: variable assignments for the command ("" for none).
+static int run_binary(const std::string& args, std::string* out, const std::string& env = "") {
+  std::string cmd = std::string("cd '") + QUASAR_SOURCE_DIR + "' && " + env + (env.empty() ? "" : " ") + "'" +
+                    QUASAR_BINARY_DIR + "/quasar' " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (!p) return -1;
   char buf[4096];
@@ -19,15 +21,25 @@ static int run_binary(const std::string& args, std::string* out) {
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
+// PoCL's two CPU drivers (docs/devices.md): with PoCL the only OpenCL
+// platform (CI), the whole-image check would otherwise compare PoCL with
+// itself under another seed; with both, each device's image is compared with
+// the other's, two differently compiled devices.
+constexpr const char* kTwoPoclDevices = "POCL_DEVICES='basic pthread'";
+
 TEST(CheckDevicesCommand, RunsEveryCheckAndPasses) {
   std::string out;
-  int rc = run_binary("check-devices --spp 32", &out);
+  int rc = run_binary("check-devices --spp 32", &out, kTwoPoclDevices);
   std::printf("%s", out.c_str());
   EXPECT_EQ(rc, 0) << out;
   for (const char* name : {"struct layouts", "rng streams", "bvh hits", "kd-tree sets", "float + - * / sqrt",
                            "shared maths + - *", "shared maths / sqrt", "transcendentals", "path-traced image"})
     EXPECT_NE(out.find(name), std::string::npos) << "the table lacks " << name;
   EXPECT_EQ(out.find("FAIL"), std::string::npos);
+  // Two devices listed ("  [0] ...", "  [1] ..."), and no device is its own reference.
+  EXPECT_NE(out.find("  [1] "), std::string::npos) << "POCL_DEVICES='basic pthread' should give two devices";
+  EXPECT_EQ(out.find("ITSELF"), std::string::npos) << "a device's image was compared with itself";
+  EXPECT_NE(out.find("vs PoCL"), std::string::npos) << "no image was compared with another PoCL device";
 }
 
 TEST(CheckDevicesCommand, UnknownDeviceFails) {

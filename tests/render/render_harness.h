@@ -8,7 +8,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdint>
+#include <cstdio>
 #include <cstdlib>
+#include <fstream>
+#include <map>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -45,6 +50,77 @@ inline PassSet render_passes(Scene scene, const RenderOptions& opt, int passes, 
 }
 
 inline void expect_finite(const PassSet& s) { EXPECT_EQ(count_non_finite(s), 0) << "NaN or Inf in a rendered image"; }
+
+// ---- Path-traced references, rendered once per test binary ------------------
+
+// Everything that changes a reference render. The cache key is built from
+// all of it (reference_key), the scene file's contents included, so that a
+// test asking for another resolution, pass count, sample count, seed or depth
+// cap never gets an image rendered for somebody else.
+struct ReferenceSpec {
+  std::string scene;  // file name under scenes/, or an absolute path
+  int w = 64, h = 64;
+  int passes = 16;
+  int spp = 64;  // samples per pixel per pass
+  uint32_t seed = 1000;
+  int bdd = 0;         // the path tracer's layer classification (LAYER_DIRECT / E0 / ED) follows this BDD
+  int max_depth = -1;  // RenderOptions::max_depth
+  bool fast_math = false;
+};
+
+// FNV-1a over the file's bytes ("missing" when it cannot be read: the render
+// then fails with load_scene's message).
+inline std::string file_digest(const std::string& path) {
+  std::ifstream f(path, std::ios::binary);
+  if (!f) return "missing";
+  std::ostringstream ss;
+  ss << f.rdbuf();
+  uint64_t h = 1469598103934665603ull;
+  for (unsigned char c : ss.str()) h = (h ^ c) * 1099511628211ull;
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)h);
+  return buf;
+}
+
+inline std::string reference_scene_path(const ReferenceSpec& r) {
+  return !r.scene.empty() && r.scene[0] == '/' ? r.scene : scene_path(r.scene);
+}
+
+inline std::string reference_key(const ReferenceSpec& r) {
+  char buf[256];
+  std::snprintf(buf, sizeof buf, "|%dx%d|passes %d|spp %d|seed %u|bdd %d|max_depth %d|fast_math %d|", r.w, r.h,
+                r.passes, r.spp, r.seed, r.bdd, r.max_depth, (int)r.fast_math);
+  return r.scene + buf + file_digest(reference_scene_path(r));
+}
+
+inline RenderOptions reference_options(const ReferenceSpec& r) {
+  RenderOptions opt;
+  opt.method = Method::PathTrace;
+  opt.seed = r.seed;
+  opt.spp_per_pass = r.spp;
+  opt.bdd = r.bdd;
+  opt.max_depth = r.max_depth;
+  opt.fast_math = r.fast_math;
+  return opt;
+}
+
+// A reference render: the reflected light (kReflected) and every layer.
+struct Reference {
+  PassSet reflected;
+  std::vector<PassSet> layers;
+};
+
+inline const Reference& reference_render(const ReferenceSpec& spec) {
+  static std::map<std::string, Reference> cache;
+  const std::string key = reference_key(spec);
+  auto it = cache.find(key);
+  if (it != cache.end()) return it->second;
+  Reference r;
+  r.reflected = render_passes(load_scene(reference_scene_path(spec)), reference_options(spec), spec.passes, spec.w,
+                              spec.h, kReflected, &r.layers);
+  expect_finite(r.reflected);
+  return cache[key] = std::move(r);
+}
 
 // PassSet, block_means, compare_blocks and z_bound live in check/block_compare.h
 // (namespace quasar), shared with `quasar check-devices`.

@@ -1,6 +1,7 @@
 // Numerical stability at the extremes: scene scale from 1e-3 to 1e4, albedo
 // close to 1 in a closed scene (long paths), a gather radius of 1e-6 of the
-// scene size. (Grazing and axis-parallel rays: tests/cpu/test_bvh.cpp; Phong
+// scene size, optically thin and thick media; the photon methods are compared
+// with the path tracer (statistically) in each. (Grazing and axis-parallel rays: tests/cpu/test_bvh.cpp; Phong
 // exponents to 1e6 and HG g = +-0.999: tests/cpu/test_bsdf.cpp, test_hg.cpp;
 // accumulation over 1e9 samples and NaN handling: tests/cpu/test_film.cpp.)
 #include <cmath>
@@ -27,6 +28,34 @@ static double image_mean(const PassSet& s) {
   return sum / m.size();
 }
 
+// A photon method's render against the path tracer's, statistically: every
+// block with signal by a z-test (Bonferroni over the blocks at family level
+// 1e-3), and the image mean by a z-test from the pass-to-pass variance (it
+// also covers images too dark for blocks with signal). `what` names the case.
+static void expect_same_image(const PassSet& got, const PassSet& ref, int block, const std::string& what) {
+  expect_finite(got);
+  BlockComparison c = compare_blocks(got, ref, block);
+  auto mean_var = [](const PassSet& s) {
+    std::vector<double> x;
+    for (const auto& p : s.passes) {
+      double sum = 0;
+      for (double v : p) sum += v;
+      x.push_back(sum / p.size());
+    }
+    double m = 0, v = 0;
+    for (double a : x) m += a / x.size();
+    for (double a : x) v += (a - m) * (a - m) / (x.size() - 1);
+    return std::make_pair(m, v / x.size());
+  };
+  auto [mg, vg] = mean_var(got);
+  auto [mr, vr] = mean_var(ref);
+  const double se = std::sqrt(vg + vr), z = se > 0 ? (mg - mr) / se : (mg == mr ? 0.0 : INFINITY);
+  std::printf("%s: mean %.6g vs path tracer %.6g (z %.2f); %d blocks, max|z| %.2f (bound %.2f)\n", what.c_str(), mg,
+              mr, z, c.blocks, c.max_abs_z, z_bound(c.blocks));
+  EXPECT_LT(std::fabs(z), z_bound(1)) << what << ": the image mean differs from the path tracer's";
+  if (c.blocks > 0) EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what << ":" << c.worst;
+}
+
 // The furnace L = Le / (1 - a) must hold at every scale: ray offsets,
 // epsilons and the gather radius all scale with the scene.
 TEST(Extremes, FurnaceAtEveryScale) {
@@ -34,8 +63,8 @@ TEST(Extremes, FurnaceAtEveryScale) {
     RenderOptions pt;
     pt.method = Method::PathTrace;
     pt.seed = render_seed(21);
-    pt.spp_per_pass = 64;
-    PassSet s = render_passes(furnace(scale, 0.5), pt, 4, 16, 16);
+    pt.spp_per_pass = 16;
+    PassSet s = render_passes(furnace(scale, 0.5), pt, 16, 16, 16);
     expect_finite(s);
     EXPECT_NEAR(image_mean(s) / 2.0, 1.0, 0.01) << "path tracer, scale " << scale;
     RenderOptions st;
@@ -44,11 +73,12 @@ TEST(Extremes, FurnaceAtEveryScale) {
     st.photons = 50000;
     st.seed = render_seed(22);
     st.spp_per_pass = 4;
-    PassSet p = render_passes(furnace(scale, 0.5), st, 4, 16, 16);
+    PassSet p = render_passes(furnace(scale, 0.5), st, 16, 16, 16);
     expect_finite(p);
     std::printf("furnace scale %g: path tracer %.4f, standard bdd 1 %.4f (expected 2)\n", scale, image_mean(s),
                 image_mean(p));
     EXPECT_NEAR(image_mean(p) / 2.0, 1.0, 0.02) << "standard method, scale " << scale;
+    expect_same_image(p, s, 4, "furnace standard bdd 1 vs path tracer, scale " + std::to_string(scale));
   }
 }
 
@@ -74,20 +104,40 @@ TEST(Extremes, AlbedoNearOneLongPaths) {
   EXPECT_NEAR(m / 100.0, 1.0, 0.02);
 }
 
-// A gather radius of 1e-6 of the scene size finds almost no photons: the
-// image is dark and noisy, but finite, and nothing crashes.
+// A gather radius of 1e-6 of the scene size finds almost no photons (about
+// 1e-8 expected per gather): the photon layers E0 and Ed are then empty and
+// the image is the direct light and the emission seen, which must match the
+// path tracer's direct layer (its light split by the camera rules at BDD 0,
+// path_integrator.h) statistically. A radius that stops following the
+// option (a floor, a scene-scaled minimum) brings photons back and fails.
 TEST(Extremes, TinyGatherRadius) {
   Scene scene = load_scene(scene_path("cornell_box.json"));
+  ReferenceSpec rs;
+  rs.scene = "cornell_box.json";
+  rs.w = rs.h = 32;
+  rs.passes = 16;
+  rs.spp = 16;
+  rs.seed = render_seed(24);
+  const Reference& ref = reference_render(rs);
+  double ref_ed = image_mean(ref.layers[LAYER_ED]);
   RenderOptions o;
   o.method = Method::Standard;
   o.bdd = 0;
   o.photons = 20000;
+  o.spp_per_pass = 4;
+  o.seed = render_seed(25);
   o.radius = 1e-6 * 0.48;
   for (int knn : {0, 8}) {
     o.knn = knn;
-    PassSet s = render_passes(scene, o, 2, 32, 32);
+    std::vector<PassSet> layers;
+    PassSet s = render_passes(scene, o, 16, 32, 32, LAYER_BEAUTY, &layers);
     expect_finite(s);
-    EXPECT_GT(image_mean(s), 0.0);  // direct light (NEE) is still there
+    const std::string what = "tiny radius, knn " + std::to_string(knn);
+    double photon_light = image_mean(layers[LAYER_E0]) + image_mean(layers[LAYER_ED]);
+    std::printf("%s: E0 + Ed %.3g (path tracer's Ed %.3g)\n", what.c_str(), photon_light, ref_ed);
+    EXPECT_LT(photon_light, 1e-3 * ref_ed) << what << ": the gathers found photons";
+    expect_same_image(layers[LAYER_DIRECT], ref.layers[LAYER_DIRECT], 8, what + ", direct layer");
+    expect_same_image(layers[LAYER_EMIT], ref.layers[LAYER_EMIT], 8, what + ", emit layer");
   }
 }
 
@@ -96,7 +146,8 @@ TEST(Extremes, TinyGatherRadius) {
 namespace quasar::test {
 
 // Media at optical depth 1e-4 and 1e4, absorbing and scattering (g = +-0.999):
-// transmittance exp(-tau) where it is defined, finite images everywhere.
+// transmittance exp(-tau) where it is defined, and both photon methods
+// against the path tracer (statistical, expect_same_image) in every case.
 static Scene medium_box(double sigma_s, double sigma_a, double g) {
   char json[2048];
   std::snprintf(json, sizeof json, R"({
@@ -116,34 +167,44 @@ TEST(Extremes, OpticallyThinAndThickMedia) {
   pt.seed = render_seed(41);
   pt.spp_per_pass = 16;
   // Absorbing only: the camera sees exp(-tau) of the lamp through 1 m.
+  auto photon_methods_match = [&](const Scene& scene, const PassSet& ref, const RenderOptions& base,
+                                  const std::string& what) {
+    for (Method m : {Method::Standard, Method::QuasiSpecular}) {
+      RenderOptions o = base;
+      o.method = m;
+      o.bdd = 1;
+      o.photons = 20000;
+      o.spp_per_pass = 4;
+      o.seed = base.seed + 1;  // independent of the path tracer's render
+      PassSet p = render_passes(scene, o, 16, 8, 8);
+      expect_same_image(p, ref, 2, what + ", " + method_name(m) + " bdd 1");
+    }
+  };
   for (double tau : {1e-4, 1e4}) {
-    PassSet s = render_passes(medium_box(0.0, tau, 0.0), pt, 2, 8, 8);
+    Scene scene = medium_box(0.0, tau, 0.0);
+    PassSet s = render_passes(scene, pt, 16, 8, 8);
     expect_finite(s);
     double m = image_mean(s), want = std::exp(-tau);
     std::printf("absorbing medium, optical depth %g: %.6g (expected %.6g)\n", tau, m, want);
     EXPECT_NEAR(m, want, 1e-3);
+    photon_methods_match(scene, s, pt, "absorbing medium, optical depth " + std::to_string(tau));
   }
   // Scattering, albedo 1, strongly forward and backward: finite for every
   // method; the thin one transmits exp(-1e-4) unscattered plus what scatters forward.
   // The thick one, 1e4 mean free paths of a medium that never absorbs, needs
   // ~1e8 scattering events a path to let light out: far beyond the safety
-  // bound (kernels/shared/path_depth.h). This test is about finite values,
-  // not about that transport, so it caps paths explicitly (metered).
+  // bound (kernels/shared/path_depth.h). This test is about the extremes,
+  // not about that transport, so it caps paths explicitly (metered), the
+  // same cap for every method.
   pt.max_depth = 256;
   for (double g : {0.999, -0.999}) {
     for (double tau : {1e-4, 1e4}) {
-      PassSet s = render_passes(medium_box(tau, 0.0, g), pt, 2, 8, 8);
+      Scene scene = medium_box(tau, 0.0, g);
+      PassSet s = render_passes(scene, pt, 16, 8, 8);
       expect_finite(s);
       if (tau < 1) EXPECT_NEAR(image_mean(s), 1.0, 2e-3) << "g " << g;
-      for (Method m : {Method::Standard, Method::QuasiSpecular}) {
-        RenderOptions o = pt;
-        o.method = m;
-        o.bdd = 1;
-        o.photons = 20000;
-        o.spp_per_pass = 4;
-        PassSet p = render_passes(medium_box(tau, 0.0, g), o, 2, 8, 8);
-        expect_finite(p);
-      }
+      photon_methods_match(scene, s, pt,
+                           "scattering medium, optical depth " + std::to_string(tau) + ", g " + std::to_string(g));
     }
   }
 }

@@ -2,8 +2,9 @@
 // (method.md section 7): the standard method at BDD 0, 1, 2 on the Cornell
 // box and on a glass sphere (caustics), the quasi-specular method (both
 // variants, BDD 0, 1, 2) on the paper's modified box; and the identities:
-// without quasi-specular parts `qs` equals `standard` bit for bit; the layers
-// sum to the beauty image.
+// without quasi-specular parts `qs` (its quasi-specular code compiled in)
+// equals `standard` bit for bit; each layer against the path tracer's light
+// split by the same rules; the progressive radius' bias against a fixed one.
 #include <cmath>
 #include <map>
 
@@ -14,18 +15,15 @@ namespace quasar::test {
 namespace {
 
 // The path-traced reference of a scene at test resolution, rendered once per
-// scene and kept for all tests of this file.
+// scene, size, pass and sample count (render_harness.h).
 const PassSet& reference(const std::string& name, int w, int passes, int spp) {
-  static std::map<std::string, PassSet> cache;
-  auto it = cache.find(name);
-  if (it != cache.end()) return it->second;
-  RenderOptions opt;
-  opt.method = Method::PathTrace;
-  opt.seed = render_seed(1000);
-  opt.spp_per_pass = spp;
-  PassSet s = render_passes(load_scene(scene_path(name)), opt, passes, w, w, kReflected);
-  expect_finite(s);
-  return cache[name] = s;
+  ReferenceSpec r;
+  r.scene = name;
+  r.w = r.h = w;
+  r.passes = passes;
+  r.spp = spp;
+  r.seed = render_seed(1000);
+  return reference_render(r).reflected;
 }
 
 RenderOptions photon_options(Method m, int bdd, long long photons) {
@@ -89,26 +87,73 @@ TEST(StandardMethod, GlassSphereCausticsMatchPathTracer) {
   }
 }
 
-// Progressive photon mapping: with radius shrinking (alpha = 0.7) and more
-// passes the error against the reference falls.
-TEST(StandardMethod, ErrorFallsWithPassesAndShrinkingRadius) {
+// Progressive photon mapping (Knaus & Zwicker 2011): the radius shrinks from
+// pass to pass, so the density-estimation bias of the late passes falls;
+// with --alpha 1 (fixed radius) it stays. A large first radius (0.03, six
+// times the fixed default) makes the bias measurable at the box's corners
+// and edges. Both runs use the same seed and passes (pass 0 is the same
+// image). The region is the blocks whose bias the fixed run's first passes
+// show against the path tracer (|z| > 3, sign s_b); over it the statistic of
+// a pass is X = sum_b s_b block_b, and the bias of a run's late passes is
+// mean X - the same sum over the reference, with the pass-to-pass variance of
+// X (photons are shared by all blocks of a pass, so the blocks are not
+// independent; X is). The difference of the two runs' biases needs no
+// reference at all.
+TEST(StandardMethod, BiasFallsWithShrinkingRadiusNotWithFixed) {
   const PassSet& ref = reference("cornell_box.json", 64, 16, 64);
   Scene scene = load_scene(scene_path("cornell_box.json"));
-  RenderOptions o = photon_options(Method::Standard, 0, 20000);
-  o.alpha = 0.7;
-  o.radius = 0.03;  // large at first: the bias is visible and must shrink
-  PassSet s = render_passes(scene, o, 32, 64, 64, kReflected);
-  auto mse_of_first = [&](int n) {
-    PassSet part = s;
-    part.passes.resize(n);
-    PassSet one = part;
-    one.passes = {part.mean(), part.mean()};  // relMSE of the mean image; z unused
-    return compare_blocks(one, ref, 4).rel_mse;
+  RenderOptions fixed = photon_options(Method::Standard, 0, 20000);
+  fixed.radius = 0.03;
+  fixed.alpha = 1.0;
+  RenderOptions shrinking = fixed;
+  shrinking.alpha = kDefaultAlpha;
+  const int passes = 32, early = 4, late_from = 16;
+  PassSet f = render_passes(scene, fixed, passes, 64, 64, kReflected);
+  PassSet sh = render_passes(scene, shrinking, passes, 64, 64, kReflected);
+  expect_finite(f);
+  expect_finite(sh);
+  const int block = 8;
+  auto fb = block_means(f, block), sb = block_means(sh, block), rb = block_means(ref, block);
+  const size_t nb = rb[0].size();
+  auto mean_var = [](const std::vector<double>& x) {
+    double m = 0, v = 0;
+    for (double a : x) m += a / x.size();
+    for (double a : x) v += (a - m) * (a - m) / (x.size() - 1);
+    return std::make_pair(m, v / x.size());  // the mean and the variance of the mean
   };
-  double e2 = mse_of_first(2), e8 = mse_of_first(8), e32 = mse_of_first(32);
-  std::printf("standard bdd 0, alpha 0.7: relMSE after 2, 8, 32 passes: %.3e %.3e %.3e\n", e2, e8, e32);
-  EXPECT_LT(e8, e2);
-  EXPECT_LT(e32, e8);
+  // The region: blocks the fixed radius biases, from its first passes.
+  std::vector<double> sign(nb, 0.0);
+  int region = 0;
+  for (size_t b = 0; b < nb; ++b) {
+    std::vector<double> e, r;
+    for (int p = 0; p < early; ++p) e.push_back(fb[p][b]);
+    for (auto& q : rb) r.push_back(q[b]);
+    auto [me, ve] = mean_var(e);
+    auto [mr, vr] = mean_var(r);
+    double z = (me - mr) / std::sqrt(ve + vr + 1e-30);
+    if (std::fabs(z) > 3) sign[b] = z > 0 ? 1 : -1, ++region;
+  }
+  ASSERT_GT(region, 0) << "no block shows the bias of a 0.03 radius: the test cannot see bias";
+  auto statistic = [&](const std::vector<std::vector<double>>& blocks, int from, int to) {
+    std::vector<double> x;
+    for (int p = from; p < to; ++p) {
+      double sum = 0;
+      for (size_t b = 0; b < nb; ++b) sum += sign[b] * blocks[p][b];
+      x.push_back(sum);
+    }
+    return mean_var(x);
+  };
+  auto [xr, vr] = statistic(rb, 0, (int)rb.size());
+  auto [xf, vf] = statistic(fb, late_from, passes);
+  auto [xs, vs] = statistic(sb, late_from, passes);
+  const double bias_f = xf - xr, bias_s = xs - xr;
+  const double z_fixed = bias_f / std::sqrt(vf + vr), z_fall = (bias_f - bias_s) / std::sqrt(vf + vs);
+  std::printf("radius 0.03, %d biased blocks; passes %d..%d: bias (sum over the region) fixed %.4f (z %.1f), "
+              "alpha %.2f %.4f (%.2f of fixed), fall z %.1f\n",
+              region, late_from, passes - 1, bias_f, z_fixed, kDefaultAlpha, bias_s, bias_s / bias_f, z_fall);
+  EXPECT_GT(z_fixed, 3.0) << "the fixed radius should stay biased in the late passes";
+  EXPECT_GT(z_fall, 3.0) << "the shrinking radius' bias should fall below the fixed radius' one";
+  EXPECT_EQ(f.passes[0], sh.passes[0]) << "pass 0 has the same radius in both runs";
 }
 
 // The defaults are consistent: unless the user fixes the radius, it shrinks
@@ -139,39 +184,88 @@ TEST(StandardMethod, RadiusShrinksByDefaultUnlessFixed) {
   EXPECT_NEAR(a.radius_for_pass(1000) / r0, 0.5, 1e-12) << "alpha 1: fixed at scene radius / 100";
 }
 
+// Without quasi-specular parts the quasi-specular method is the standard
+// method (method.md section 3, "with Fs = 0 everywhere both variants reduce
+// exactly to the standard method"). The scene's feature mask is forced to
+// include FEAT_QS, so that the qs program is compiled with the quasi-specular
+// code (material_fs_parts reads every qs_mask, all 0 here) and run; without
+// the forcing the renderer would compile the standard program twice. The
+// comparison is bit for bit: with every mask 0 both programs take the same
+// branches and draw the same random numbers in the same order, and PoCL
+// builds without fast maths, so any difference is a change of the estimator.
 TEST(QuasiSpecular, SameAsStandardWithoutSplit) {
-  Scene scene = load_scene(scene_path("cornell_box.json"));  // no material has a quasi-specular part
+  Scene scene = load_scene(scene_path("cornell_box.json"));
+  ASSERT_EQ(scene.features & FEAT_QS, 0u) << "cornell_box.json has a quasi-specular part";
+  Scene forced = scene;
+  forced.features |= FEAT_QS;
+  {
+    RenderOptions o = photon_options(Method::QuasiSpecular, 0, 1000);
+    forced.camera.width = forced.camera.height = 8;
+    Renderer r(forced, test_context(), o);
+    ASSERT_FALSE(r.builds().empty());
+    for (const BuildReport& b : r.builds()) {
+      unsigned mask = 0;
+      size_t at = b.options.find("-DQUASAR_FEATURES=");
+      ASSERT_NE(at, std::string::npos) << b.options;
+      mask = (unsigned)std::stoul(b.options.substr(at + 18), nullptr, 16);
+      EXPECT_NE(mask & FEAT_QS, 0u) << "the qs program was built without the quasi-specular code: " << b.options;
+    }
+  }
   for (int bdd : {0, 1}) {
     PassSet a = render_passes(scene, photon_options(Method::Standard, bdd, 20000), 2, 32, 32);
     for (Variant v : {Variant::Main, Variant::Alt}) {
       RenderOptions o = photon_options(Method::QuasiSpecular, bdd, 20000);
       o.variant = v;
-      PassSet b = render_passes(scene, o, 2, 32, 32);
-      for (size_t p = 0; p < a.passes.size(); ++p) EXPECT_EQ(a.passes[p], b.passes[p]) << "bdd " << bdd;
+      PassSet b = render_passes(forced, o, 2, 32, 32);
+      size_t differ = 0;
+      double worst = 0;
+      for (size_t p = 0; p < a.passes.size(); ++p)
+        for (size_t i = 0; i < a.passes[p].size(); ++i)
+          if (a.passes[p][i] != b.passes[p][i]) {
+            ++differ;
+            worst = std::max(worst, std::fabs(a.passes[p][i] - b.passes[p][i]) / std::max(1e-6, a.passes[p][i]));
+          }
+      EXPECT_EQ(differ, 0u) << "bdd " << bdd << (v == Variant::Main ? " main" : " alt") << ": " << differ
+                            << " values differ, largest relative difference " << worst;
     }
   }
 }
 
-TEST(QuasiSpecular, LayersSumToBeauty) {
-  Scene scene = load_scene(scene_path("cornell_qs.json"));
-  for (Method m : {Method::Standard, Method::QuasiSpecular}) {
+// Each layer of the standard method against an independent estimate: the
+// path tracer's light split by the same camera rules (path_integrator.h,
+// pt_split_class: direct light and caustics at vertices with nd <= BDD, the
+// rest is Ed; the path tracer writes them to LAYER_DIRECT, LAYER_E0 and
+// LAYER_ED), on the glass sphere, whose caustic fills E0. The layers summing
+// to the image is true by construction and not tested here.
+TEST(StandardMethod, LayersMatchPathTracerSplit) {
+  Scene scene = load_scene(scene_path("glass_sphere.json"));
+  const int w = 32, passes = 16;
+  for (int bdd : {0, 1}) {
+    ReferenceSpec rs;
+    rs.scene = "glass_sphere.json";
+    rs.w = rs.h = w;
+    rs.passes = passes;
+    rs.spp = 64;
+    rs.seed = render_seed(1000);
+    rs.bdd = bdd;
+    const Reference& ref = reference_render(rs);
+    RenderOptions o = photon_options(Method::Standard, bdd, 400000);
+    o.radius = 0.0012;  // the caustic's radius, as in GlassSphereCausticsMatchPathTracer
     std::vector<PassSet> layers;
-    render_passes(scene, photon_options(m, 1, 20000), 2, 32, 32, LAYER_BEAUTY, &layers);
-    double total = 0, nonzero_layers = 0;
-    for (int l = 1; l < LAYER_SUMMED; ++l) {
-      double s = 0;
-      for (double v : layers[l].passes[0]) s += v;
-      nonzero_layers += s > 0;
+    render_passes(scene, o, passes, w, w, LAYER_BEAUTY, &layers);
+    const struct {
+      int layer;
+      const char* name;
+    } kLayers[] = {{LAYER_EMIT, "emit"}, {LAYER_DIRECT, "direct"}, {LAYER_E0, "E0"}, {LAYER_ED, "Ed"}};
+    for (const auto& l : kLayers) {
+      expect_finite(layers[l.layer]);
+      BlockComparison c = compare_blocks(layers[l.layer], ref.layers[l.layer], 8);
+      std::string what = std::string("glass_sphere layer ") + l.name + ", bdd " + std::to_string(bdd);
+      report(what.c_str(), c);
+      EXPECT_GT(c.blocks, 0) << what << ": no block has signal";
+      EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what;
+      EXPECT_LT(c.rel_mse, 1.5 * c.noise_rel_mse + 3e-4) << what;
     }
-    for (size_t i = 0; i < layers[0].passes[0].size(); ++i) {
-      double sum = 0;
-      for (int l = 1; l < LAYER_SUMMED; ++l) sum += layers[l].passes[0][i];
-      double b = layers[LAYER_BEAUTY].passes[0][i];
-      total += b;
-      ASSERT_NEAR(sum, b, 1e-5 * std::max(1.0, std::fabs(b))) << "pixel value " << i;
-    }
-    EXPECT_GT(total, 0);
-    EXPECT_GE(nonzero_layers, 2);  // the direct and Ed layers at least carry light
   }
 }
 
