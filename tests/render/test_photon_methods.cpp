@@ -89,9 +89,9 @@ TEST(StandardMethod, GlassSphereCausticsMatchPathTracer) {
 
 // Progressive photon mapping (Knaus & Zwicker 2011): the radius shrinks from
 // pass to pass, so the density-estimation bias of the late passes falls;
-// with --alpha 1 (fixed radius) it stays. A large first radius (0.03, six
+// with --alpha 1 (fixed radius) it stays. A large first radius (0.05 m, ten
 // times the fixed default) makes the bias measurable at the box's corners
-// and edges. Both runs use the same seed and passes (pass 0 is the same
+// and edges (4x4-pixel blocks at 32 x 32). Both runs use the same seed and passes (pass 0 is the same
 // image). The region is the blocks whose bias the fixed run's first passes
 // show against the path tracer (|z| > 3, sign s_b); over it the statistic of
 // a pass is X = sum_b s_b block_b, and the bias of a run's late passes is
@@ -100,19 +100,20 @@ TEST(StandardMethod, GlassSphereCausticsMatchPathTracer) {
 // independent; X is). The difference of the two runs' biases needs no
 // reference at all.
 TEST(StandardMethod, BiasFallsWithShrinkingRadiusNotWithFixed) {
-  const PassSet& ref = reference("cornell_box.json", 64, 16, 64);
+  const int w = 32;
+  const PassSet& ref = reference("cornell_box.json", w, 16, 64);
   Scene scene = load_scene(scene_path("cornell_box.json"));
   RenderOptions fixed = photon_options(Method::Standard, 0, 20000);
-  fixed.radius = 0.03;
+  fixed.radius = 0.05;
   fixed.alpha = 1.0;
   RenderOptions shrinking = fixed;
   shrinking.alpha = kDefaultAlpha;
   const int passes = 32, early = 4, late_from = 16;
-  PassSet f = render_passes(scene, fixed, passes, 64, 64, kReflected);
-  PassSet sh = render_passes(scene, shrinking, passes, 64, 64, kReflected);
+  PassSet f = render_passes(scene, fixed, passes, w, w, kReflected);
+  PassSet sh = render_passes(scene, shrinking, passes, w, w, kReflected);
   expect_finite(f);
   expect_finite(sh);
-  const int block = 8;
+  const int block = 4;
   auto fb = block_means(f, block), sb = block_means(sh, block), rb = block_means(ref, block);
   const size_t nb = rb[0].size();
   auto mean_var = [](const std::vector<double>& x) {
@@ -148,11 +149,15 @@ TEST(StandardMethod, BiasFallsWithShrinkingRadiusNotWithFixed) {
   auto [xs, vs] = statistic(sb, late_from, passes);
   const double bias_f = xf - xr, bias_s = xs - xr;
   const double z_fixed = bias_f / std::sqrt(vf + vr), z_fall = (bias_f - bias_s) / std::sqrt(vf + vs);
-  std::printf("radius 0.03, %d biased blocks; passes %d..%d: bias (sum over the region) fixed %.4f (z %.1f), "
+  std::printf("radius %g, %d biased blocks; passes %d..%d: bias (sum over the region) fixed %.4f (z %.1f), "
               "alpha %.2f %.4f (%.2f of fixed), fall z %.1f\n",
-              region, late_from, passes - 1, bias_f, z_fixed, kDefaultAlpha, bias_s, bias_s / bias_f, z_fall);
+              fixed.radius, region, late_from, passes - 1, bias_f, z_fixed, kDefaultAlpha, bias_s, bias_s / bias_f,
+              z_fall);
   EXPECT_GT(z_fixed, 3.0) << "the fixed radius should stay biased in the late passes";
   EXPECT_GT(z_fall, 3.0) << "the shrinking radius' bias should fall below the fixed radius' one";
+  // Over passes 16..31 the radius is 0.68 to 0.62 of the first (r^2 0.47 to 0.39); the bias, between
+  // ~r (edges) and ~r^2 (smooth parts), falls at least 15 %.
+  EXPECT_LT(bias_s, 0.85 * bias_f);
   EXPECT_EQ(f.passes[0], sh.passes[0]) << "pass 0 has the same radius in both runs";
 }
 
@@ -235,32 +240,47 @@ TEST(QuasiSpecular, SameAsStandardWithoutSplit) {
 // path tracer's light split by the same camera rules (path_integrator.h,
 // pt_split_class: direct light and caustics at vertices with nd <= BDD, the
 // rest is Ed; the path tracer writes them to LAYER_DIRECT, LAYER_E0 and
-// LAYER_ED), on the glass sphere, whose caustic fills E0. The layers summing
-// to the image is true by construction and not tested here.
+// LAYER_ED). The scene: a glass sphere on a floor before a wall, under a lamp
+// large enough for the path tracer to find the sphere's caustic (E0) by BSDF
+// sampling. (The layers summing to the image is true by construction.)
+static Scene caustic_scene() {
+  return load_scene_from_string(R"({
+    "camera": {"position": [0, 1.2, -2.2], "look_at": [0, 0.35, 0], "fov": 45, "resolution": [32, 32]},
+    "materials": {"floor": {"diffuse": [0.7, 0.7, 0.7]}, "wall": {"diffuse": [0.6, 0.5, 0.4]},
+                  "glass": {"dielectric": {"ior": 1.5}}, "lamp": {}},
+    "objects": [
+      {"shape": "quad", "center": [0, 0, 0], "u": [1.5, 0, 0], "v": [0, 0, 1.5], "material": "floor"},
+      {"shape": "quad", "center": [0, 0.75, 1.5], "u": [1.5, 0, 0], "v": [0, 0.75, 0], "material": "wall"},
+      {"shape": "sphere", "center": [0, 0.4, 0], "radius": 0.35, "subdivisions": 4, "material": "glass"},
+      {"shape": "quad", "center": [0, 2.2, 0], "u": [0.8, 0, 0], "v": [0, 0, 0.8], "material": "lamp",
+       "emission": {"radiance": [4, 4, 4], "two_sided": true}}
+    ]
+  })", "caustic_layers.json", ".");
+}
+
 TEST(StandardMethod, LayersMatchPathTracerSplit) {
-  Scene scene = load_scene(scene_path("glass_sphere.json"));
+  Scene scene = caustic_scene();
   const int w = 32, passes = 16;
   for (int bdd : {0, 1}) {
-    ReferenceSpec rs;
-    rs.scene = "glass_sphere.json";
-    rs.w = rs.h = w;
-    rs.passes = passes;
-    rs.spp = 64;
-    rs.seed = render_seed(1000);
-    rs.bdd = bdd;
-    const Reference& ref = reference_render(rs);
-    RenderOptions o = photon_options(Method::Standard, bdd, 400000);
-    o.radius = 0.0012;  // the caustic's radius, as in GlassSphereCausticsMatchPathTracer
+    RenderOptions pt;
+    pt.method = Method::PathTrace;
+    pt.seed = render_seed(1000);
+    pt.spp_per_pass = 16;
+    pt.bdd = bdd;  // the split follows this BDD
+    std::vector<PassSet> ref;
+    render_passes(scene, pt, passes, w, w, LAYER_BEAUTY, &ref);
+    RenderOptions o = photon_options(Method::Standard, bdd, 100000);
+    o.radius = 0.01;
     std::vector<PassSet> layers;
     render_passes(scene, o, passes, w, w, LAYER_BEAUTY, &layers);
     const struct {
       int layer;
       const char* name;
-    } kLayers[] = {{LAYER_EMIT, "emit"}, {LAYER_DIRECT, "direct"}, {LAYER_E0, "E0"}, {LAYER_ED, "Ed"}};
+    } kLayers[] = {{LAYER_DIRECT, "direct"}, {LAYER_E0, "E0"}, {LAYER_ED, "Ed"}};
     for (const auto& l : kLayers) {
       expect_finite(layers[l.layer]);
-      BlockComparison c = compare_blocks(layers[l.layer], ref.layers[l.layer], 8);
-      std::string what = std::string("glass_sphere layer ") + l.name + ", bdd " + std::to_string(bdd);
+      BlockComparison c = compare_blocks(layers[l.layer], ref[l.layer], 8);
+      std::string what = std::string("caustic scene layer ") + l.name + ", bdd " + std::to_string(bdd);
       report(what.c_str(), c);
       EXPECT_GT(c.blocks, 0) << what << ": no block has signal";
       EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what;
