@@ -161,6 +161,12 @@ static Scene medium_box(double sigma_s, double sigma_a, double g) {
   return load_scene_from_string(json, "medium_box.json", ".");
 }
 
+// Two passes: at these depths the images are (to the printed digits) exactly
+// exp(-tau) for every method, with no pass-to-pass variance, so the
+// comparison is one of values; the thick media with paths capped at 256
+// events are costly (a photon deposits at each of its events).
+constexpr int kMediumPasses = 2;
+
 TEST(Extremes, OpticallyThinAndThickMedia) {
   RenderOptions pt;
   pt.method = Method::PathTrace;
@@ -176,13 +182,13 @@ TEST(Extremes, OpticallyThinAndThickMedia) {
       o.photons = 20000;
       o.spp_per_pass = 4;
       o.seed = base.seed + 1;  // independent of the path tracer's render
-      PassSet p = render_passes(scene, o, 16, 8, 8);
+      PassSet p = render_passes(scene, o, (int)ref.passes.size(), 8, 8);
       expect_same_image(p, ref, 2, what + ", " + method_name(m) + " bdd 1");
     }
   };
   for (double tau : {1e-4, 1e4}) {
     Scene scene = medium_box(0.0, tau, 0.0);
-    PassSet s = render_passes(scene, pt, 16, 8, 8);
+    PassSet s = render_passes(scene, pt, kMediumPasses, 8, 8);
     expect_finite(s);
     double m = image_mean(s), want = std::exp(-tau);
     std::printf("absorbing medium, optical depth %g: %.6g (expected %.6g)\n", tau, m, want);
@@ -200,7 +206,7 @@ TEST(Extremes, OpticallyThinAndThickMedia) {
   for (double g : {0.999, -0.999}) {
     for (double tau : {1e-4, 1e4}) {
       Scene scene = medium_box(tau, 0.0, g);
-      PassSet s = render_passes(scene, pt, 16, 8, 8);
+      PassSet s = render_passes(scene, pt, kMediumPasses, 8, 8);
       expect_finite(s);
       if (tau < 1) EXPECT_NEAR(image_mean(s), 1.0, 2e-3) << "g " << g;
       photon_methods_match(scene, s, pt,
