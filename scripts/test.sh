@@ -10,6 +10,9 @@ scripts/build.sh
 # A private program cache, so that the tests also exercise cold builds and
 # never read binaries from an earlier checkout.
 export QUASAR_CACHE_DIR="${QUASAR_CACHE_DIR:-$PWD/build/program-cache}"
+# PoCL's two drivers, which CheckDevicesCommand.RunsEveryCheckAndPasses
+# compares with each other (POCL_DEVICES="basic pthread"): listed for the log.
+POCL_DEVICES="basic pthread" build/quasar devices || true
 rc=0
 (cd build && ctest --output-on-failure --timeout 900 "$@") || rc=$?
 if [ "${QUASAR_SKIP_MPI:-0}" != 1 ]; then

@@ -1,5 +1,5 @@
 // `quasar check-devices` itself, as a user runs it: the binary in
-// QUASAR_BINARY_DIR runs every check on every device, prints the table and
+// QUASAR_BINARY_DIR runs every check on a device, prints the table and
 // exits 0. Its own logic is in host/check/ (tested above, check by check);
 // this test covers the command line, the table and the exit status.
 #include <cstdio>
@@ -21,25 +21,24 @@ static int run_binary(const std::string& args, std::string* out, const std::stri
   return WIFEXITED(st) ? WEXITSTATUS(st) : -1;
 }
 
-// PoCL's two CPU drivers (docs/devices.md): with PoCL the only OpenCL
-// platform (CI), the whole-image check would otherwise compare PoCL with
-// itself under another seed; with both, each device's image is compared with
-// the other's, two differently compiled devices.
+// PoCL's two CPU drivers: with PoCL the only OpenCL platform (CI), the
+// whole-image check would compare PoCL with itself under another seed. With
+// POCL_DEVICES="basic pthread" PoCL lists a `basic` and a `pthread` device;
+// every check runs on the pthread device (the slow basic one only renders
+// the reference image), whose image is compared with the basic device's.
 constexpr const char* kTwoPoclDevices = "POCL_DEVICES='basic pthread'";
 
 TEST(CheckDevicesCommand, RunsEveryCheckAndPasses) {
   std::string out;
-  int rc = run_binary("check-devices --spp 32", &out, kTwoPoclDevices);
+  int rc = run_binary("check-devices --device pthread --spp 32", &out, kTwoPoclDevices);
   std::printf("%s", out.c_str());
   EXPECT_EQ(rc, 0) << out;
   for (const char* name : {"struct layouts", "rng streams", "bvh hits", "kd-tree sets", "float + - * / sqrt",
                            "shared maths + - *", "shared maths / sqrt", "transcendentals", "path-traced image"})
     EXPECT_NE(out.find(name), std::string::npos) << "the table lacks " << name;
   EXPECT_EQ(out.find("FAIL"), std::string::npos);
-  // Two devices listed ("  [0] ...", "  [1] ..."), and no device is its own reference.
-  EXPECT_NE(out.find("  [1] "), std::string::npos) << "POCL_DEVICES='basic pthread' should give two devices";
-  EXPECT_EQ(out.find("ITSELF"), std::string::npos) << "a device's image was compared with itself";
-  EXPECT_NE(out.find("vs PoCL"), std::string::npos) << "no image was compared with another PoCL device";
+  EXPECT_EQ(out.find("ITSELF"), std::string::npos) << "the device's image was compared with itself";
+  EXPECT_NE(out.find("vs PoCL basic"), std::string::npos) << "the image was not compared with PoCL's basic device";
 }
 
 TEST(CheckDevicesCommand, UnknownDeviceFails) {
