@@ -6,7 +6,8 @@
  * empty, so Fd is the whole non-specular BSDF.
  *
  * Emission reached by the camera ray is added only when every event before it
- * was purely specular; all other light from emitters arrives through E0 at a
+ * was purely specular (the walk's `specular` flag: an event, not a vertex, so
+ * the lamp seen in the mirror part of a diffuse-and-mirror surface counts); all other light from emitters arrives through E0 at a
  * vertex (next-event estimation, without MIS, so each path is counted once).
  *
  * Media (QF_MEDIA, method.md section 5): the camera path samples free flights
@@ -200,7 +201,10 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
   PathVertex v;
   for (;;) {
     int ev = walk_step(s, &w, &v, rng);
-    if (v.at == VERTEX_SURFACE && v.sh.light >= 0 && first) {
+    /* Emission after purely specular events only (w.specular): a mirror part
+     * sampled at a diffuse-and-mirror vertex is such an event, though the
+     * vertex has cleared `first` (method.md section 3). */
+    if (v.at == VERTEX_SURFACE && v.sh.light >= 0 && w.specular) {
       Layers* dst_in = v.cut_in ? &past_cap : out;
       dst_in->v[LAYER_EMIT] = vadd(dst_in->v[LAYER_EMIT], vmul(v.T_in, v.Le));
     }

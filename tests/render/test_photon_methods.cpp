@@ -368,3 +368,46 @@ TEST(StandardMethod, PhotonDirectAgreesWithNextEvent) {
 }
 
 }  // namespace quasar::test
+
+namespace quasar::test {
+
+// A floor with a diffuse and a mirror part under a lamp: the lamp seen in the
+// mirror part is emission after a purely specular event, added by the photon
+// methods' camera paths as by the path tracer (method.md section 3: "every
+// event before it was purely specular", an event, not a vertex: the floor is
+// a non-purely-specular vertex whose mirror part was sampled). Found by a
+// helper session: counted only before the first such vertex, the image read
+// 0.58 of the path tracer's.
+TEST(PhotonMethods, LampSeenInTheMirrorPartOfAMixedSurface) {
+  const char* json = R"({
+    "camera": {"position": [0, 1, -2], "look_at": [0, 0, -0.3], "fov": 60, "resolution": [32, 32]},
+    "materials": {"floor": {"diffuse": [0.3, 0.3, 0.3], "mirror": [0.5, 0.5, 0.5]}},
+    "objects": [
+      {"shape": "quad", "center": [0, 0, 0], "u": [2, 0, 0], "v": [0, 0, -2], "material": "floor"},
+      {"shape": "quad", "center": [0, 1.5, 1.5], "u": [0.5, 0, 0], "v": [0, 0, 0.5], "material": "floor",
+       "emission": {"radiance": [4, 4, 4]}}
+    ]
+  })";
+  Scene scene = load_scene_from_string(json, "mixed_mirror.json", ".");
+  RenderOptions pt;
+  pt.method = Method::PathTrace;
+  pt.seed = render_seed(31);
+  pt.spp_per_pass = 16;
+  PassSet ref = render_passes(scene, pt, 48, 32, 32);
+  for (Method m : {Method::Standard, Method::QuasiSpecular}) {
+    for (int bdd : {0, 1}) {
+      RenderOptions o = photon_options(m, bdd, 100000);
+      o.radius = 0.005;
+      o.spp_per_pass = 16;
+      PassSet got = render_passes(scene, o, 48, 32, 32);
+      expect_finite(got);
+      BlockComparison c = compare_blocks(got, ref, 4);
+      std::string what = std::string(method_name(m)) + " bdd " + std::to_string(bdd);
+      report(what.c_str(), c);
+      EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what;
+      EXPECT_NEAR(c.mean_ratio, 1.0, 0.03) << what;
+    }
+  }
+}
+
+}  // namespace quasar::test
