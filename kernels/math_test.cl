@@ -53,6 +53,7 @@ QFN int math_seq_pm(const float* in, float* out) {
   bs.km = v3s(0.0f);
   bs.spec_kind = SPEC_NONE;
   bs.ior = 1.0f;
+  bs.mf_kind = MF_NONE;
   math_put3(out, &k, bsdf_eval(&bs, a, b, PART_DIFFUSE)); /* kd / pi: a product */
   out[k++] = vdot(vcross(a, b), c) * s - t * u;
   return k;
@@ -83,6 +84,7 @@ QFN int math_seq_div_sqrt(const float* in, float* out) {
   bs.km = v3s(0.0f);
   bs.spec_kind = SPEC_NONE;
   bs.ior = 1.0f;
+  bs.mf_kind = MF_NONE;
   out[k++] = bsdf_select_scale(&bs, PART_NONSPEC);
   return k;
 }

@@ -12,6 +12,7 @@ uint32_t scene_features(const std::vector<Material>& materials, const std::vecto
     if (m.spec_kind == SPEC_MIRROR) f |= FEAT_MIRROR;
     if (m.spec_kind == SPEC_DIELECTRIC) f |= FEAT_DIELECTRIC;
     if (m.qs_mask != 0) f |= FEAT_QS;
+    if (m.mf_kind != MF_NONE) f |= FEAT_MICROFACET;
   }
   for (const Light& l : lights) {
     if (l.kind == LIGHT_POINT) f |= FEAT_POINT_LIGHT;
@@ -26,7 +27,7 @@ std::string feature_names(uint32_t mask) {
       {FEAT_LOBE, "lobe"},                {FEAT_MIRROR, "mirror"},
       {FEAT_DIELECTRIC, "dielectric"},    {FEAT_POINT_LIGHT, "point"},
       {FEAT_DIRECTIONAL_LIGHT, "directional"}, {FEAT_QS, "qs"},
-      {FEAT_MEDIA, "media"},
+      {FEAT_MEDIA, "media"},              {FEAT_MICROFACET, "microfacet"},
   };
   std::string s;
   for (const auto& n : kNames) {

@@ -1,6 +1,7 @@
 // materials.cpp: the "materials" block (materials.h, docs/scene-format.md).
 #include "scene/materials.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -95,20 +96,85 @@ Material blank_material() {
 
 }  // namespace
 
+// GGX roughness: "alpha": a, or "alpha_u" and "alpha_v" (each in [0, 1]; both
+// 0, or both positive). Absent: 0 (smooth).
+void parse_alpha(const JNode& c, Material& m) {
+  if (c.has("alpha") && (c.has("alpha_u") || c.has("alpha_v")))
+    c.at("alpha").fail("give either \"alpha\" or \"alpha_u\" and \"alpha_v\", not both");
+  if (c.has("alpha_u") != c.has("alpha_v"))
+    c.at(c.has("alpha_u") ? "alpha_u" : "alpha_v").fail("\"alpha_u\" and \"alpha_v\" go together");
+  if (c.has("alpha")) {
+    m.alpha_u = m.alpha_v = float(c.at("alpha").number(0.0, 1.0));
+  } else if (c.has("alpha_u")) {
+    m.alpha_u = float(c.at("alpha_u").number(0.0, 1.0));
+    m.alpha_v = float(c.at("alpha_v").number(0.0, 1.0));
+    if ((m.alpha_u == 0.0f) != (m.alpha_v == 0.0f))
+      c.at("alpha_u").fail("a surface is smooth (both alphas 0) or rough (both > 0)");
+  }
+}
+
+// The class of a GGX lobe part from the material's "split" (key `part`):
+// "auto" (the global criterion on ggx_half_angle_deg), "Fd" or "Fs".
+bool ggx_lobe_is_fs(const JNode& j, const char* part, const Material& m, double max_lobe_angle_deg) {
+  std::string cls = "auto";
+  if (j.has("split")) {
+    JNode s = j.at("split");
+    s.allow_keys({part});
+    if (s.has(part)) {
+      JNode sp = s.at(part);
+      cls = sp.string();
+      if (cls != "auto" && cls != "Fd" && cls != "Fs") sp.fail("expected \"auto\", \"Fd\" or \"Fs\", got \"" + cls + "\"");
+      if (m.alpha_u == 0.0f) sp.fail("a smooth (alpha 0) surface is purely specular and takes no split");
+    }
+  }
+  return cls == "Fs" || (cls == "auto" && ggx_half_angle_deg(std::max(m.alpha_u, m.alpha_v)) < max_lobe_angle_deg);
+}
+
+// "conductor": {"f0": c} or {"eta": [..], "k": [..]}, "specular", roughness.
+Material parse_conductor(const JNode& j, double max_lobe_angle_deg, Material m) {
+  JNode c = j.at("conductor");
+  if (j.has("diffuse") || j.has("lobe") || j.has("mirror") || j.has("dielectric"))
+    c.fail("a conductor is a material on its own: no \"diffuse\", \"lobe\", \"mirror\" or \"dielectric\" beside it");
+  c.allow_keys({"f0", "eta", "k", "specular", "alpha", "alpha_u", "alpha_v"});
+  if (c.has("f0") == (c.has("eta") || c.has("k")))
+    c.fail("expected either \"f0\" or \"eta\" and \"k\"");
+  if (c.has("f0")) {
+    m.mf_kind = MF_CONDUCTOR_F0;
+    set3(m.mf_eta, c.at("f0").color());
+  } else {
+    if (c.has("eta") != c.has("k")) c.fail("\"eta\" and \"k\" go together");
+    m.mf_kind = MF_CONDUCTOR;
+    set3(m.mf_eta, c.at("eta").vec(0.0, 100.0));
+    set3(m.mf_k, c.at("k").vec(0.0, 100.0));
+  }
+  vec3 spec = c.has("specular") ? c.at("specular").color() : v3s(1.0f);
+  parse_alpha(c, m);
+  const bool fs = ggx_lobe_is_fs(j, "conductor", m, max_lobe_angle_deg);  // also checks "split"
+  if (m.alpha_u == 0.0f) {
+    m.spec_kind = SPEC_MIRROR;  // a smooth conductor: the mirror with the conductor's Fresnel
+    set3(m.km, spec);
+  } else {
+    set3(m.ks, spec);  // the lobe part is the GGX conductor
+    if (fs) m.qs_mask |= QS_LOBE;
+  }
+  return m;
+}
+
 Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene, const SceneLimits& limits) {
-  j.allow_keys({"diffuse", "lobe", "mirror", "dielectric", "index_matched", "two_sided", "split"});
+  j.allow_keys({"diffuse", "lobe", "mirror", "dielectric", "conductor", "index_matched", "two_sided", "split"});
   Material m = blank_material();
   m.two_sided = j.boolean_or("two_sided", true) ? 1 : 0;
 
   const bool has_d = j.has("diffuse"), has_l = j.has("lobe"), has_m = j.has("mirror");
   if (j.boolean_or("index_matched", false)) {
     // The boundary of a medium that light crosses unchanged (a null interface).
-    if (has_d || has_l || has_m || j.has("dielectric") || j.has("split"))
+    if (has_d || has_l || has_m || j.has("dielectric") || j.has("conductor") || j.has("split"))
       j.at("index_matched").fail("an index-matched boundary is a material on its own: no \"diffuse\", \"lobe\", "
                                  "\"mirror\", \"dielectric\" or \"split\" beside it");
     m.spec_kind = SPEC_NULL;
     return m;
   }
+  if (j.has("conductor")) return parse_conductor(j, max_lobe_angle_deg, m);
   if (j.has("dielectric")) {
     JNode d = j.at("dielectric");
     if (has_d || has_l || has_m || j.has("split"))
@@ -170,6 +236,20 @@ Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene,
 }
 
 }  // namespace
+
+double ggx_half_angle_deg(double alpha) {
+  // At normal incidence f cos = F D(h) G / 4 with h at half the angle of wi:
+  // with F and G taken as constant near the peak, f cos halves where
+  // D(h) = D(0) / 2, i.e. cos^2 (alpha^2 + tan^2) = sqrt(2) alpha^2, so
+  // sin^2(theta_h) = (sqrt(2) - 1) alpha^2 / (1 - alpha^2); the lobe's
+  // half-width is theta = 2 theta_h (about 1.287 alpha rad for small alpha),
+  // 90 degrees where that passes the horizon (alpha >= 0.74).
+  const double a2 = alpha * alpha;
+  if (a2 >= 1.0) return 90.0;
+  const double s2 = (std::sqrt(2.0) - 1.0) * a2 / (1.0 - a2);
+  if (s2 >= 0.5) return 90.0;
+  return 2.0 * std::asin(std::sqrt(s2)) * 180.0 / M_PI;
+}
 
 double lobe_half_angle_deg(double exponent) {
   return std::acos(std::pow(2.0, -1.0 / exponent)) * 180.0 / M_PI;

@@ -15,6 +15,11 @@ namespace quasar {
 // where it falls to half its peak, acos(2^(-1/n)).
 double lobe_half_angle_deg(double exponent);
 
+// Half-width angle (degrees) of a GGX reflection lobe of roughness alpha at
+// normal incidence: where f cos falls to half its peak (materials.cpp; 90 for
+// alpha >= 0.74). The split's criterion for microfacet lobes.
+double ggx_half_angle_deg(double alpha);
+
 // Fills scene.materials, material_names and the textures they use.
 // max_lobe_angle_deg: the global criterion of the top-level "split" block.
 void parse_materials(const JNode& materials, double max_lobe_angle_deg, Scene& scene, const SceneLimits& limits);

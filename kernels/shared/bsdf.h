@@ -8,7 +8,10 @@
  *                 r = (-wo.x, -wo.y, wo.z) (Lafortune and Willems 1994):
  *                     f = ks (n+2)/(2 pi) cos^n(alpha),  cos(alpha) = wi . r,
  *                 sampled exactly: pdf = (n+1)/(2 pi) cos^n(alpha) around r;
- *   PART_SPEC     purely specular: a mirror (albedo km) or a smooth dielectric
+ *                 or, for a microfacet material (mf_kind != MF_NONE), a GGX
+ *                 conductor of albedo ks (see "Microfacet conductor" below);
+ *   PART_SPEC     purely specular: a mirror (albedo km, times the conductor's
+ *                 Fresnel for a smooth conductor) or a smooth dielectric
  *                 (exact unpolarised Fresnel, index ior inside, 1 outside).
  *
  * Directions are in the local shading frame, z = normal, wo and wi pointing
@@ -39,6 +42,9 @@
 #include "qcompat.h"
 #include "types.h"
 #include "sampling.h"
+#include "features.h"
+#include "fresnel.h"
+#include "microfacet.h"
 
 #define PART_DIFFUSE 1
 #define PART_LOBE 2
@@ -52,6 +58,10 @@ typedef struct {
   vec3 km; /* mirror albedo */
   int spec_kind; /* SPEC_NONE / SPEC_MIRROR / SPEC_DIELECTRIC from types.h */
   float ior;
+  int mf_kind;   /* MF_NONE: the lobe is Phong; MF_CONDUCTOR(_F0): the lobe is a GGX
+                    conductor of albedo ks, or the mirror (km) has the conductor's Fresnel */
+  float ax, ay;  /* GGX roughness along the frame's t and b (microfacet.h) */
+  vec3 eta, k;   /* conductor: complex index eta + i k, or f0 in eta (MF_CONDUCTOR_F0) */
 } Bsdf;
 
 typedef struct {
@@ -104,25 +114,61 @@ QFN float lobe_cos_pow(float n, float om) {
   return exp(n * log1p(-om));
 }
 
-/* Exact Fresnel reflectance of a smooth dielectric boundary for unpolarised
- * light (Born and Wolf; pbrt-v3 eq. 8.2): cos_i = |cos| of the incident angle
- * on the side with index eta_i, the other side eta_t. Returns 1 on total
- * internal reflection and writes cos_t = |cos| of the refracted angle (0 on
- * TIR). sin^2 is formed as (1-c)(1+c), accurate at grazing incidence. */
-QFN float fresnel_dielectric(float cos_i, float eta_i, float eta_t, float* cos_t) {
-  float c = clamp(cos_i, 0.0f, 1.0f);
-  float eta = eta_i / eta_t;
-  float sin2_t = eta * eta * ((1.0f - c) * (1.0f + c));
-  if (sin2_t >= 1.0f) {
-    *cos_t = 0.0f;
-    return 1.0f;
-  }
-  float ct = sqrt(1.0f - sin2_t);
-  *cos_t = ct;
-  float rs = (eta_i * c - eta_t * ct) / (eta_i * c + eta_t * ct);
-  float rp = (eta_t * c - eta_i * ct) / (eta_t * c + eta_i * ct);
-  return 0.5f * (rs * rs + rp * rp);
+/* ---- Microfacet conductor (QF_MICROFACET; microfacet.h, fresnel.h) ----------
+ * The lobe part of a material with mf_kind != MF_NONE is a GGX conductor
+ * (Mitsuba 3's roughconductor; Walter et al. 2007 eq. 20):
+ *     f = ks F(wo.m) D(m) G1(wo, m) G1(wi, m) / (4 wo.z wi.z),  m = (wo + wi) / |wo + wi|,
+ * sampled by visible normals: m ~ D_wo (microfacet.h), wi = reflect(wo, m),
+ *     pdf = D(m) G1(wo, m) / (4 wo.z),   f cos / pdf = ks F G1(wi, m).
+ * Samples reflected below the surface are lost (weight 0): that is the
+ * single-scattering model's energy loss at high roughness. The mirror part of
+ * such a material (a smooth conductor) reflects km F(wo.z). G1 / cos is formed
+ * without dividing by a cosine that may be tiny (ggx_g1_over_cos). */
+
+/* The conductor's Fresnel at |cos| c; 1 for a material without one. */
+QFN vec3 bsdf_conductor_fresnel(const Bsdf* b, float c) {
+#if QF_MICROFACET
+  if (b->mf_kind == MF_CONDUCTOR) return fresnel_conductor(c, b->eta, b->k);
+  if (b->mf_kind == MF_CONDUCTOR_F0) return fresnel_schlick(c, b->eta);
+#endif
+  (void)b;
+  (void)c;
+  return v3s(1.0f);
 }
+
+#if QF_MICROFACET
+/* G1(v, m) / |v.z|, finite at v.z = 0. */
+QFN float ggx_g1_over_cos(vec3 v, vec3 m, float ax, float ay) {
+  if (vdot(v, m) * v.z <= 0.0f) return 0.0f;
+  float z = fabs(v.z);
+  float xy = ax * ax * v.x * v.x + ay * ay * v.y * v.y;
+  return 2.0f / (z + sqrt(z * z + xy));
+}
+
+/* The half vector of a reflection pair (both above the surface), or 0. */
+QFN vec3 ggx_half_reflect(vec3 wo, vec3 wi) {
+  vec3 h = vadd(wo, wi);
+  float l2 = vlen2(h);
+  return l2 > 0.0f ? vscale(h, 1.0f / sqrt(l2)) : v3s(0.0f);
+}
+
+/* f of the GGX conductor lobe (ks included). */
+QFN vec3 ggx_conductor_eval(const Bsdf* b, vec3 wo, vec3 wi) {
+  vec3 m = ggx_half_reflect(wo, wi);
+  float d = ggx_d(m, b->ax, b->ay);
+  if (!(d > 0.0f)) return v3s(0.0f);
+  float g = ggx_g1_over_cos(wo, m, b->ax, b->ay) * ggx_g1_over_cos(wi, m, b->ax, b->ay);
+  vec3 F = bsdf_conductor_fresnel(b, vdot(wo, m));
+  return vscale(vmul(b->ks, F), 0.25f * d * g);
+}
+
+/* Density of the lobe's sampling (visible normals, reflected). */
+QFN float ggx_reflect_pdf(const Bsdf* b, vec3 wo, vec3 wi) {
+  vec3 m = ggx_half_reflect(wo, wi);
+  if (!(vdot(wi, m) > 0.0f)) return 0.0f;
+  return 0.25f * ggx_d(m, b->ax, b->ay) * ggx_g1_over_cos(wo, m, b->ax, b->ay);
+}
+#endif
 
 /* f (no cosine) of the non-specular parts in `parts`. Zero unless both wo and
  * wi are above the surface: a dielectric has no non-specular part. */
@@ -131,6 +177,9 @@ QFN vec3 bsdf_eval(const Bsdf* b, vec3 wo, vec3 wi, int parts) {
   if (!(wo.z > 0.0f) || !(wi.z > 0.0f) || b->spec_kind == SPEC_DIELECTRIC) return f;
   if (parts & PART_DIFFUSE) f = vscale(b->kd, Q_INV_PI);
   if ((parts & PART_LOBE) && vmaxc(b->ks) > 0.0f) {
+#if QF_MICROFACET
+    if (b->mf_kind != MF_NONE) return vadd(f, ggx_conductor_eval(b, wo, wi));
+#endif
     float cn = lobe_cos_pow(b->n, lobe_one_minus_cos(wo, wi));
     f = vmadd(f, b->ks, (b->n + 2.0f) * Q_INV_2PI * cn);
   }
@@ -147,6 +196,9 @@ QFN float bsdf_pdf(const Bsdf* b, vec3 wo, vec3 wi, int parts) {
   if (parts & PART_DIFFUSE) p += bsdf_part_albedo(b, PART_DIFFUSE) * scale * wi.z * Q_INV_PI;
   if (parts & PART_LOBE) {
     float pl = bsdf_part_albedo(b, PART_LOBE) * scale;
+#if QF_MICROFACET
+    if (pl > 0.0f && b->mf_kind != MF_NONE) return p + pl * ggx_reflect_pdf(b, wo, wi);
+#endif
     if (pl > 0.0f) p += pl * (b->n + 1.0f) * Q_INV_2PI * lobe_cos_pow(b->n, lobe_one_minus_cos(wo, wi));
   }
   return p;
@@ -196,6 +248,19 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
 
   if (x < a_l) {
     float p = a_l * scale;
+#if QF_MICROFACET
+    if (b->mf_kind != MF_NONE) {
+      vec3 m = ggx_sample_visible(wo, b->ax, b->ay, u1, u2);
+      float om = vdot(wo, m);
+      vec3 wi = reflect_about(wo, m);
+      if (!(om > 0.0f) || !(wi.z > 0.0f)) return 0; /* below the surface: weight 0 */
+      s->wi = wi;
+      s->pdf = 0.25f * ggx_d(m, b->ax, b->ay) * ggx_g1_over_cos(wo, m, b->ax, b->ay);
+      s->weight = vscale(vmul(b->ks, bsdf_conductor_fresnel(b, om)), ggx_g1(wi, m, b->ax, b->ay) / p);
+      s->part = PART_LOBE;
+      return 1;
+    }
+#endif
     float n = b->n;
     /* Invert C(c) = c^(n+1) with u = 1 - u1 in [2^-24, 1]: log(u) is finite.
      * om = 1 - c is formed by expm1 so that it keeps its digits when it is
@@ -226,7 +291,7 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
     vec3 refl = v3(-wo.x, -wo.y, wo.z);
     if (!diel) {
       s->wi = refl;
-      s->weight = vscale(b->km, 1.0f / p);
+      s->weight = vscale(vmul(b->km, bsdf_conductor_fresnel(b, wo.z)), 1.0f / p);
       return 1;
     }
     /* Dielectric: wo.z <= 0 is inside, where the index is ior. Reflect with

@@ -17,7 +17,8 @@
 #define FEAT_DIRECTIONAL_LIGHT (1u << 6)
 #define FEAT_QS (1u << 7)    /* some material has a quasi-specular part */
 #define FEAT_MEDIA (1u << 8) /* some object holds a participating medium */
-#define FEAT_ALL 0x1ffu
+#define FEAT_MICROFACET (1u << 9) /* some material has a GGX lobe or a conductor's Fresnel */
+#define FEAT_ALL 0x3ffu
 
 #ifndef QUASAR_FEATURES
 #define QUASAR_FEATURES FEAT_ALL
@@ -32,5 +33,6 @@
 #define QF_DIRECTIONAL_LIGHT ((QUASAR_FEATURES & FEAT_DIRECTIONAL_LIGHT) != 0)
 #define QF_QS ((QUASAR_FEATURES & FEAT_QS) != 0)
 #define QF_MEDIA ((QUASAR_FEATURES & FEAT_MEDIA) != 0)
+#define QF_MICROFACET ((QUASAR_FEATURES & FEAT_MICROFACET) != 0)
 
 #endif

@@ -180,7 +180,7 @@ QFN int walk_step(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) {
 #endif
   if (!surface_orient(s, &v->sh, wo)) return WALK_ABSORBED;
   v->b = material_bsdf(s, &v->sh);
-  v->f = frame_from(v->sh.ns);
+  v->f = surface_frame(s, &v->sh);
   v->wo_l = frame_to_local(v->f, wo);
   if (v->b.spec_kind != SPEC_DIELECTRIC && v->wo_l.z <= 0.0f) return WALK_ABSORBED;
   v->scatterable = 1;

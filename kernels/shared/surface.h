@@ -89,7 +89,47 @@ QFN Bsdf material_bsdf(const SceneView* s, const SurfaceHit* sh) {
   b.km = v3ga(m->km);
   b.spec_kind = m->spec_kind;
   b.ior = m->ior;
+  b.mf_kind = m->mf_kind;
+  b.ax = qmax(m->alpha_u, GGX_ALPHA_MIN);
+  b.ay = qmax(m->alpha_v, GGX_ALPHA_MIN);
+  b.eta = v3ga(m->mf_eta);
+  b.k = v3ga(m->mf_k);
   return b;
+}
+
+/* The local shading frame, z = ns. An anisotropic microfacet material
+ * (alpha_u != alpha_v) on a triangle with texture coordinates takes its
+ * tangent t from the triangle's dp/du, projected into the plane of ns (so
+ * alpha_u acts along the texture's u direction); every other case, and a
+ * degenerate dp/du, the deterministic frame of the normal (frame_from, Duff
+ * et al. 2017). Called after surface_orient, so t is the same on both sides
+ * and b = n x t follows the side. */
+QFN Frame surface_frame(const SceneView* s, const SurfaceHit* sh) {
+#if QF_MICROFACET
+  QG const Material* m = &s->mats[sh->mat];
+  QG const TriShade* ts = &s->shade[sh->prim];
+  if (m->mf_kind != MF_NONE && m->alpha_u != m->alpha_v && (ts->flags & TRI_HAS_UV)) {
+    QG const TriVerts* tv = &s->tris[sh->prim];
+    vec3 p0 = v3ga(tv->p0), e1 = vsub(v3ga(tv->p1), p0), e2 = vsub(v3ga(tv->p2), p0);
+    float du1 = ts->uv[2] - ts->uv[0], dv1 = ts->uv[3] - ts->uv[1];
+    float du2 = ts->uv[4] - ts->uv[0], dv2 = ts->uv[5] - ts->uv[1];
+    float det = du1 * dv2 - du2 * dv1;
+    if (det != 0.0f) {
+      vec3 dpdu = vscale(vsub(vscale(e1, dv2), vscale(e2, dv1)), 1.0f / det);
+      vec3 t = vsub(dpdu, vscale(sh->ns, vdot(dpdu, sh->ns)));
+      float l2 = vlen2(t);
+      if (l2 > 1e-12f * vlen2(dpdu) && l2 > 0.0f) {
+        Frame f;
+        f.n = sh->ns;
+        f.t = vscale(t, 1.0f / sqrt(l2));
+        f.b = vcross(f.n, f.t);
+        return f;
+      }
+    }
+  }
+#endif
+  (void)s;
+  return frame_from(sh->ns);
 }
 
 /* Flips the normals to the side `wo` (pointing away from the surface) is on,

@@ -73,7 +73,11 @@ typedef struct {
  *   lobe     energy-normalised Phong around the mirror direction, albedo ks,
  *            exponent phong_n:  f = ks (n+2)/(2 pi) cos^n(alpha)
  *   specular purely specular part: mirror (albedo km) or smooth dielectric (ior)
- * qs_mask says which non-specular parts are quasi-specular (Fs); the rest is Fd. */
+ * qs_mask says which non-specular parts are quasi-specular (Fs); the rest is Fd.
+ * Microfacet materials (mf_kind != MF_NONE, bsdf.h, microfacet.h) reuse the
+ * parts: a rough conductor's GGX lobe is the lobe part (albedo ks = its
+ * "specular" multiplier, roughness alpha_u/alpha_v, Fresnel from mf_eta/mf_k),
+ * a smooth conductor the mirror (km) with the conductor's Fresnel. */
 typedef struct {
   float kd[3];
   int spec_kind; /* SPEC_NONE, SPEC_MIRROR, SPEC_DIELECTRIC */
@@ -87,6 +91,12 @@ typedef struct {
   int tex_index;     /* image texture index, -1 none */
   int two_sided;
   int qs_mask;       /* QS_DIFFUSE | QS_LOBE: parts declared quasi-specular */
+  float mf_eta[3];   /* MF_CONDUCTOR: real part of the relative index; MF_CONDUCTOR_F0: f0 */
+  int mf_kind;       /* MF_NONE, MF_CONDUCTOR, MF_CONDUCTOR_F0 */
+  float mf_k[3];     /* MF_CONDUCTOR: imaginary part (extinction) of the index */
+  float alpha_u;     /* GGX roughness along the shading frame's tangent (0: smooth) */
+  float alpha_v;     /* ... along the bitangent */
+  float mf_pad[3];
 } Material;
 
 #define SPEC_NONE 0
@@ -98,6 +108,9 @@ typedef struct {
 #define TEX_IMAGE 2
 #define QS_DIFFUSE 1
 #define QS_LOBE 2
+#define MF_NONE 0
+#define MF_CONDUCTOR 1    /* complex index eta + i k, exact Fresnel (fresnel.h) */
+#define MF_CONDUCTOR_F0 2 /* normal-incidence reflectance f0, Schlick's Fresnel */
 
 /* An image texture: a window into the flat float RGB texel buffer. */
 typedef struct {
@@ -266,7 +279,7 @@ typedef struct {
 QSTATIC_ASSERT(bvhnode_size, sizeof(BvhNode) == 128);
 QSTATIC_ASSERT(triverts_size, sizeof(TriVerts) == 48);
 QSTATIC_ASSERT(trishade_size, sizeof(TriShade) == 80);
-QSTATIC_ASSERT(material_size, sizeof(Material) == 80);
+QSTATIC_ASSERT(material_size, sizeof(Material) == 128);
 QSTATIC_ASSERT(texinfo_size, sizeof(TextureInfo) == 16);
 QSTATIC_ASSERT(medium_size, sizeof(Medium) == 48);
 QSTATIC_ASSERT(light_size, sizeof(Light) == 64);

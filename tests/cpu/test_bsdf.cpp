@@ -14,10 +14,21 @@
 #include "kernels/shared/bsdf.h"
 #include "kernels/shared/rng.h"
 #include "tests/cpu/chi2.h"
+#include "tests/cpu/bsdf_chi2.h"
 
 namespace {
 
-constexpr double kPi = 3.14159265358979323846;
+using bsdf_chi2::chi2_around_mirror;
+using bsdf_chi2::chi2_surface;
+using bsdf_chi2::dir_theta_phi;
+using bsdf_chi2::kPi;
+using bsdf_chi2::test_rng;
+
+// The Phong lobe's chart around the mirror direction: s_max = 8 / (n+1)
+// (lobe mass outside it: e^-8).
+chi2::Result chi2_lobe(const Bsdf& b, vec3 wo, int parts, unsigned stream, const char* name) {
+  return chi2_around_mirror(b, wo, parts, std::min(2.0, 8.0 / (b.n + 1.0)), stream, name);
+}
 constexpr float kOneMinusUlp = 1.0f - 1.0f / 16777216.0f;  // largest rng_u01
 
 Bsdf make_bsdf(vec3 kd, vec3 ks, float n, vec3 km = v3s(0.0f), int spec_kind = SPEC_NONE, float ior = 1.5f) {
@@ -28,87 +39,10 @@ Bsdf make_bsdf(vec3 kd, vec3 ks, float n, vec3 km = v3s(0.0f), int spec_kind = S
   b.km = km;
   b.spec_kind = spec_kind;
   b.ior = ior;
+  b.mf_kind = MF_NONE;
+  b.ax = b.ay = 1.0f;
+  b.eta = b.k = v3s(0.0f);
   return b;
-}
-
-vec3 dir_theta_phi(double theta, double phi) {
-  return v3((float)(std::sin(theta) * std::cos(phi)), (float)(std::sin(theta) * std::sin(phi)),
-            (float)std::cos(theta));
-}
-
-// A double-precision frame around a unit vector (Duff et al. 2017), independent
-// of the float one the sampler uses.
-struct DFrame {
-  double t[3], b[3], n[3];
-  explicit DFrame(const double* nn) {
-    double sign = nn[2] >= 0.0 ? 1.0 : -1.0;
-    double a = -1.0 / (sign + nn[2]);
-    double bb = nn[0] * nn[1] * a;
-    t[0] = 1.0 + sign * nn[0] * nn[0] * a; t[1] = sign * bb; t[2] = -sign * nn[0];
-    b[0] = bb; b[1] = sign + nn[1] * nn[1] * a; b[2] = -nn[1];
-    n[0] = nn[0]; n[1] = nn[1]; n[2] = nn[2];
-  }
-};
-
-double wrap_phi(double phi) { return phi < 0.0 ? phi + 2.0 * kPi : phi; }
-
-Rng test_rng(unsigned stream) { return rng_make(chi2::seed(20240611u), stream, 0u, RNG_DOMAIN_TEST); }
-
-constexpr int kChi2Samples = 1000000;
-
-// Chi-square on the hemisphere chart (cos theta, phi) of the shading frame:
-// the horizon is a cell boundary, so the cut of a wide lobe at the surface
-// does not fall inside a cell. dOmega = dcos dphi: the pdf needs no Jacobian.
-chi2::Result chi2_surface(const Bsdf& b, vec3 wo, int parts, unsigned stream, const char* name) {
-  chi2::Grid grid(32, 64, 0.0, 1.0, 0.0, 2.0 * kPi);
-  Rng rng = test_rng(stream);
-  for (int i = 0; i < kChi2Samples; ++i) {
-    float u0 = rng_u01(&rng), u1 = rng_u01(&rng), u2 = rng_u01(&rng);
-    BsdfSample s;
-    int ok = bsdf_sample(&b, wo, u0, u1, u2, parts, &s);
-    // |wi| is 1 only to float rounding: wi.z may read 1 + 1e-7.
-    if (ok) {
-      EXPECT_LE(s.wi.z, 1.0f + 1e-6f);
-    }
-    grid.add(ok, std::min(1.0, (double)s.wi.z), ok ? wrap_phi(std::atan2((double)s.wi.y, (double)s.wi.x)) : 0.0);
-  }
-  auto pdf = [&](double c, double phi) {
-    double sn = std::sqrt(std::max(0.0, (1.0 - c) * (1.0 + c)));
-    vec3 wi = v3((float)(sn * std::cos(phi)), (float)(sn * std::sin(phi)), (float)c);
-    return (double)bsdf_pdf(&b, wo, wi, parts);
-  };
-  return grid.run(pdf, 8, name);
-}
-
-// Chi-square on a chart around the mirror direction r: (s = 1 - cos alpha,
-// phi about r), s in [0, s_max]. dOmega = ds dphi. The grid's extent follows
-// the lobe width, s_max = 8 / (n+1) (lobe mass outside it: e^-8), so a
-// narrow lobe is resolved by every cell instead of falling into one.
-chi2::Result chi2_lobe(const Bsdf& b, vec3 wo, int parts, unsigned stream, const char* name) {
-  double r[3] = {-(double)wo.x, -(double)wo.y, (double)wo.z};
-  DFrame fr(r);
-  double s_max = std::min(2.0, 8.0 / (b.n + 1.0));
-  chi2::Grid grid(40, 48, 0.0, s_max, 0.0, 2.0 * kPi);
-  Rng rng = test_rng(stream);
-  for (int i = 0; i < kChi2Samples; ++i) {
-    float u0 = rng_u01(&rng), u1 = rng_u01(&rng), u2 = rng_u01(&rng);
-    BsdfSample s;
-    int ok = bsdf_sample(&b, wo, u0, u1, u2, parts, &s);
-    double w[3] = {s.wi.x, s.wi.y, s.wi.z};
-    double d0 = w[0] - r[0], d1 = w[1] - r[1], d2 = w[2] - r[2];
-    double sv = 0.5 * (d0 * d0 + d1 * d1 + d2 * d2);
-    double x = w[0] * fr.t[0] + w[1] * fr.t[1] + w[2] * fr.t[2];
-    double y = w[0] * fr.b[0] + w[1] * fr.b[1] + w[2] * fr.b[2];
-    grid.add(ok, sv, ok ? wrap_phi(std::atan2(y, x)) : 0.0);
-  }
-  auto pdf = [&](double sv, double phi) {
-    double c = 1.0 - sv, sn = std::sqrt(std::max(0.0, sv * (2.0 - sv)));
-    double lx = sn * std::cos(phi), ly = sn * std::sin(phi);
-    vec3 wi = v3((float)(lx * fr.t[0] + ly * fr.b[0] + c * fr.n[0]), (float)(lx * fr.t[1] + ly * fr.b[1] + c * fr.n[1]),
-                 (float)(lx * fr.t[2] + ly * fr.b[2] + c * fr.n[2]));
-    return (double)bsdf_pdf(&b, wo, wi, parts);
-  };
-  return grid.run(pdf, 8, name);
 }
 
 void expect_pass(const chi2::Result& r) {

@@ -1,0 +1,334 @@
+// test_microfacet.cpp: the GGX microfacet parts (kernels/shared/microfacet.h,
+// fresnel.h and the conductor lobe of bsdf.h) on the host.
+//
+// Chi-square goodness of fit of the visible-normal sampler against bsdf_pdf
+// at alpha 1e-3 .. 1, isotropic and anisotropic; sampled pdf and weight
+// against bsdf_pdf and bsdf_eval; reciprocity; the white furnace (f0 = 1)
+// against an independent double-precision quadrature of the same model; the
+// Fresnel functions against closed forms; finiteness at grazing angles and
+// alpha extremes. Seeds are fixed; QUASAR_TEST_SEED overrides them.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "kernels/shared/bsdf.h"
+#include "kernels/shared/rng.h"
+#include "tests/cpu/bsdf_chi2.h"
+#include "tests/cpu/chi2.h"
+
+namespace {
+
+using bsdf_chi2::chi2_around_mirror;
+using bsdf_chi2::chi2_surface;
+using bsdf_chi2::dir_theta_phi;
+using bsdf_chi2::kPi;
+using bsdf_chi2::test_rng;
+
+constexpr float kOneMinusUlp = 1.0f - 1.0f / 16777216.0f;  // largest rng_u01
+
+// A rough conductor: lobe albedo `spec`, roughness ax, ay; f0 (Schlick) or eta + i k.
+Bsdf conductor(float ax, float ay, vec3 spec = v3s(1.0f), int kind = MF_CONDUCTOR_F0, vec3 eta = v3s(1.0f),
+               vec3 k = v3s(0.0f)) {
+  Bsdf b;
+  b.kd = v3s(0.0f);
+  b.ks = spec;
+  b.n = 1.0f;
+  b.km = v3s(0.0f);
+  b.spec_kind = SPEC_NONE;
+  b.ior = 1.0f;
+  b.mf_kind = kind;
+  b.ax = ax;
+  b.ay = ay;
+  b.eta = eta;
+  b.k = k;
+  return b;
+}
+
+// Gold at R, G, B (approximately; any conductor index does here).
+const vec3 kGoldEta = v3(0.18f, 0.42f, 1.37f), kGoldK = v3(3.42f, 2.35f, 1.77f);
+
+void expect_pass(const chi2::Result& r) {
+  EXPECT_TRUE(r.error.empty()) << r.error;
+  EXPECT_GT(r.p, chi2::sidak_level()) << "chi2 = " << r.chi2 << ", dof = " << r.dof;
+  std::printf("[chi2] p = %.4f\n", r.p);
+  ::testing::Test::RecordProperty("p_value", std::to_string(r.p));
+}
+
+// ---- Independent double-precision model for the furnace ----------------------
+
+double d_ggx(double cos_m, double a) {
+  double c2 = cos_m * cos_m, t2 = (1.0 - c2) / c2;
+  double q = 1.0 + t2 / (a * a);
+  return 1.0 / (kPi * a * a * c2 * c2 * q * q);
+}
+// Smith G1 for GGX from the tangent of v's angle (isotropic).
+double g1_ggx(double cos_v, double a) {
+  double t2 = (1.0 - cos_v * cos_v) / (cos_v * cos_v);
+  return 2.0 / (1.0 + std::sqrt(1.0 + a * a * t2));
+}
+
+// Directional albedo of the isotropic GGX conductor with F = 1 for wo at
+// theta_o: int D(m) G1(wo) G1(wi) (wo.m) / wo.z dm over the normals m whose
+// mirror image wi of wo lies above the surface, by the midpoint rule in
+// (v, phi) with tan(theta_m) = a tan(v), which spreads the peak of D over v.
+// Also returns int D(m) cos(theta_m) dm (must be 1) in *norm.
+double furnace_quadrature(double theta_o, double a, double* norm) {
+  const int NV = 1500, NP = 720;
+  const double ox = std::sin(theta_o), oz = std::cos(theta_o);
+  double sum = 0.0, nsum = 0.0;
+  for (int i = 0; i < NV; ++i) {
+    double v = (i + 0.5) * (0.5 * kPi / NV);
+    double tm = std::atan(a * std::tan(v));
+    // d theta_m / dv = a sec^2 v / (1 + a^2 tan^2 v)
+    double tv = std::tan(v);
+    double jac = a * (1.0 + tv * tv) / (1.0 + a * a * tv * tv);
+    double cm = std::cos(tm), sm = std::sin(tm);
+    double D = d_ggx(cm, a);
+    double dm = sm * jac * (0.5 * kPi / NV) * (2.0 * kPi / NP);
+    nsum += D * cm * dm * NP;
+    for (int j = 0; j < NP; ++j) {
+      double phi = (j + 0.5) * (2.0 * kPi / NP);
+      double mx = sm * std::cos(phi), my = sm * std::sin(phi), mz = cm;
+      double om = ox * mx + oz * mz;
+      if (om <= 0.0) continue;
+      double wx = 2.0 * om * mx - ox, wz = 2.0 * om * mz - oz;
+      (void)wx;
+      (void)my;
+      if (wz <= 0.0) continue;
+      sum += D * g1_ggx(oz, a) * g1_ggx(wz, a) * om / oz * dm;
+    }
+  }
+  *norm = nsum;
+  return sum;
+}
+
+}  // namespace
+
+// ---- Chi-square goodness of fit ---------------------------------------------
+
+TEST(MicrofacetChi2, ConductorNarrow) {
+  // Around the mirror direction, in angle out to 10 alpha (the reflected
+  // lobe's half-width is about 1.3 alpha at normal incidence).
+  struct Case { float ax, ay; double theta; };
+  const Case cases[] = {{1e-3f, 1e-3f, 30.0}, {0.1f, 0.1f, 50.0}, {0.01f, 0.003f, 60.0}};
+  unsigned stream = 100;
+  for (const Case& cs : cases) {
+    Bsdf b = conductor(cs.ax, cs.ay, v3s(0.7f));  // 0.7: the rest cell also checks the absorption 0.3
+    double a = std::max(cs.ax, cs.ay);
+    char name[64];
+    std::snprintf(name, sizeof name, "ggx ax=%g ay=%g", cs.ax, cs.ay);
+    expect_pass(chi2_around_mirror(b, dir_theta_phi(cs.theta * kPi / 180.0, 0.8), PART_NONSPEC,
+                                   std::min(kPi, 10.0 * a), stream++, name, true));
+  }
+}
+
+TEST(MicrofacetChi2, ConductorWide) {
+  // On the hemisphere: alpha 0.3 and 1 lose samples below the horizon (the
+  // rest cell checks their mass), and an anisotropic 0.2 x 0.6.
+  struct Case { float ax, ay; double theta; };
+  const Case cases[] = {{0.3f, 0.3f, 45.0}, {1.0f, 1.0f, 70.0}, {0.2f, 0.6f, 40.0}};
+  unsigned stream = 110;
+  for (const Case& cs : cases) {
+    Bsdf b = conductor(cs.ax, cs.ay, v3s(0.9f), MF_CONDUCTOR, kGoldEta, kGoldK);
+    char name[64];
+    std::snprintf(name, sizeof name, "ggx ax=%g ay=%g", cs.ax, cs.ay);
+    expect_pass(chi2_surface(b, dir_theta_phi(cs.theta * kPi / 180.0, 2.2), PART_NONSPEC, stream++, name));
+  }
+}
+
+// ---- Sampled pdf and weight against bsdf_pdf and bsdf_eval -------------------
+
+// The sampler's pdf comes from the sampled normal m, bsdf_pdf's from the half
+// vector (wo + wi) / |wo + wi| of the float wi: they differ by the rounding of
+// wi (2^-24 per component), which moves m by ~6e-8 / |wo + wi| and D by
+// ~4 * that / alpha relatively. tol = 1e-5 + 2e-6 / alpha is 8x that bound at
+// |wo + wi| >= 0.1; a wrong normalisation or Jacobian is off by far more.
+TEST(Microfacet, SampledPdfAndWeightMatchEval) {
+  struct Case { float ax, ay; int kind; };
+  const Case cases[] = {{1e-4f, 1e-4f, MF_CONDUCTOR_F0}, {1e-3f, 1e-3f, MF_CONDUCTOR}, {0.05f, 0.05f, MF_CONDUCTOR},
+                        {0.5f, 0.5f, MF_CONDUCTOR_F0},   {1.0f, 1.0f, MF_CONDUCTOR},    {0.02f, 0.4f, MF_CONDUCTOR},
+                        {1.0f, 1e-3f, MF_CONDUCTOR_F0}};
+  Rng rng = test_rng(120);
+  for (const Case& cs : cases) {
+    Bsdf b = conductor(cs.ax, cs.ay, v3(0.9f, 0.6f, 0.3f), cs.kind,
+                       cs.kind == MF_CONDUCTOR ? kGoldEta : v3(0.95f, 0.64f, 0.54f), kGoldK);
+    const double tol = 1e-5 + 2e-6 / std::min(cs.ax, cs.ay);
+    double max_rel = 0.0;
+    int n = 0;
+    for (int i = 0; i < 20000; ++i) {
+      vec3 wo = dir_theta_phi(std::acos(std::max(1e-4f, rng_u01(&rng))), 2.0 * kPi * rng_u01(&rng));
+      BsdfSample s;
+      if (!bsdf_sample(&b, wo, rng_u01(&rng), rng_u01(&rng), rng_u01(&rng), PART_NONSPEC, &s)) continue;
+      ASSERT_EQ(s.part, PART_LOBE);
+      if (vlen2(vadd(wo, s.wi)) < 0.01f) continue;  // see tol
+      ++n;
+      float a = bsdf_part_albedo(&b, PART_LOBE);
+      double pdf = bsdf_pdf(&b, wo, s.wi, PART_LOBE) / a;
+      ASSERT_GT(pdf, 0.0);
+      double rel = std::fabs(s.pdf - pdf) / pdf;
+      max_rel = std::max(max_rel, rel / tol);
+      ASSERT_LE(rel, tol) << "alpha " << cs.ax << " " << cs.ay << " pdf " << s.pdf << " vs " << pdf;
+      vec3 f = bsdf_eval(&b, wo, s.wi, PART_LOBE);
+      double want[3] = {f.x * s.wi.z / (a * pdf), f.y * s.wi.z / (a * pdf), f.z * s.wi.z / (a * pdf)};
+      double got[3] = {s.weight.x, s.weight.y, s.weight.z};
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(got[c], want[c], 2.0 * tol * want[c] + 1e-30) << "channel " << c;
+    }
+    EXPECT_GT(n, 5000);
+    std::printf("[pdf] ggx ax = %-6g ay = %-6g max |pdf err| / tol = %.3f\n", cs.ax, cs.ay, max_rel);
+  }
+}
+
+TEST(Microfacet, Reciprocity) {
+  Rng rng = test_rng(121);
+  for (float a : {1e-3f, 0.1f, 1.0f}) {
+    Bsdf b = conductor(a, 0.5f * a + 0.01f, v3(0.9f, 0.6f, 0.3f), MF_CONDUCTOR, kGoldEta, kGoldK);
+    int nonzero = 0;
+    for (int i = 0; i < 20000; ++i) {
+      vec3 wo = sample_cosine_hemisphere(rng_u01(&rng), rng_u01(&rng));
+      vec3 wi;
+      BsdfSample s;
+      if (i % 2 && bsdf_sample(&b, wo, 0.1f, rng_u01(&rng), rng_u01(&rng), PART_LOBE, &s))
+        wi = s.wi;
+      else
+        wi = sample_uniform_sphere(rng_u01(&rng), rng_u01(&rng));
+      vec3 f1 = bsdf_eval(&b, wo, wi, PART_NONSPEC), f2 = bsdf_eval(&b, wi, wo, PART_NONSPEC);
+      nonzero += f1.x > 0.0f;
+      // F(wo.m) and F(wi.m) differ only by the rounding of the two dot products.
+      ASSERT_NEAR(f1.x, f2.x, 1e-5f * f1.x);
+      ASSERT_NEAR(f1.y, f2.y, 1e-5f * f1.y);
+      ASSERT_NEAR(f1.z, f2.z, 1e-5f * f1.z);
+    }
+    EXPECT_GT(nonzero, 5000);
+  }
+}
+
+// ---- White furnace ------------------------------------------------------------
+
+// f0 = 1 (F = 1), specular 1: the directional albedo E[weight] is at most 1,
+// and equals the quadrature of the same single-scattering model (its known
+// energy loss grows with alpha and at grazing incidence). Estimator and
+// quadrature share no code: the test's D and G1 are its own, in double.
+TEST(Microfacet, WhiteFurnace) {
+  const double alphas[] = {1e-3, 0.1, 0.3, 0.6, 1.0};
+  const double thetas[] = {0.0, 30.0, 60.0, 80.0, 89.0};
+  Rng rng = test_rng(122);
+  const int N = 200000;
+  for (double a : alphas) {
+    Bsdf b = conductor((float)a, (float)a, v3s(1.0f), MF_CONDUCTOR_F0, v3s(1.0f));
+    for (double th : thetas) {
+      vec3 wo = dir_theta_phi(th * kPi / 180.0, 0.4);
+      double sum = 0.0, sum2 = 0.0;
+      for (int i = 0; i < N; ++i) {
+        BsdfSample s;
+        double w = 0.0;
+        if (bsdf_sample(&b, wo, rng_u01(&rng), rng_u01(&rng), rng_u01(&rng), PART_NONSPEC, &s)) w = s.weight.x;
+        ASSERT_LE(w, 1.0 + 1e-6);
+        sum += w;
+        sum2 += w * w;
+      }
+      double mean = sum / N, sd = std::sqrt(std::max(0.0, sum2 / N - mean * mean) / N);
+      double norm = 1.0;
+      double q = a >= 0.01 ? furnace_quadrature(th * kPi / 180.0, a, &norm) : 1.0;
+      std::printf("[furnace] alpha %-5g theta_o %4.0f: albedo %.5f +- %.5f, quadrature %.5f (int D cos = %.6f)\n", a,
+                  th, mean, sd, q, norm);
+      EXPECT_LE(mean, 1.0 + 4.0 * sd + 1e-6) << "alpha " << a << " theta " << th;
+      if (a >= 0.01) {
+        EXPECT_NEAR(norm, 1.0, 1e-4);
+        // 2e-4: the midpoint rule's error where the horizon cuts the lobe.
+        EXPECT_NEAR(mean, q, 5.0 * sd + 2e-4) << "alpha " << a << " theta " << th;
+      } else if (th < 85.0) {
+        EXPECT_NEAR(mean, 1.0, 1e-3) << "alpha " << a << " theta " << th;  // G ~ 1 for a polished metal
+      }
+    }
+  }
+}
+
+// ---- Fresnel ------------------------------------------------------------------
+
+TEST(Fresnel, ConductorClosedForms) {
+  // Normal incidence: ((n - 1)^2 + k^2) / ((n + 1)^2 + k^2).
+  for (float n : {0.0f, 0.2f, 1.0f, 1.5f, 3.0f})
+    for (float k : {0.0f, 0.5f, 3.4f, 10.0f}) {
+      if (n == 0.0f && k == 0.0f) continue;
+      double want = ((n - 1.0) * (n - 1.0) + k * k) / ((n + 1.0) * (n + 1.0) + k * k);
+      EXPECT_NEAR(fresnel_conductor1(1.0f, n, k), want, 2e-6) << n << " " << k;
+      EXPECT_NEAR(fresnel_conductor1(0.0f, n, k), 1.0, 1e-6) << "grazing " << n << " " << k;
+    }
+  // k = 0 is a dielectric boundary seen from outside.
+  for (int i = 0; i <= 100; ++i) {
+    float c = i / 100.0f, ct;
+    EXPECT_NEAR(fresnel_conductor1(c, 1.5f, 0.0f), fresnel_dielectric(c, 1.0f, 1.5f, &ct), 2e-6) << c;
+  }
+  // "none" of Mitsuba: eta 0, k 1 reflects everything at every angle.
+  for (float c : {0.0f, 0.3f, 1.0f}) EXPECT_NEAR(fresnel_conductor1(c, 0.0f, 1.0f), 1.0f, 1e-6f);
+  vec3 f0 = v3(0.9f, 0.5f, 0.1f);
+  EXPECT_EQ(fresnel_schlick(1.0f, f0).y, 0.5f);
+  EXPECT_EQ(fresnel_schlick(0.0f, f0).z, 1.0f);
+}
+
+TEST(Fresnel, AlwaysInUnitInterval) {
+  const float vals[] = {0.0f, 1e-6f, 0.01f, 0.5f, 1.0f, 2.0f, 10.0f, 100.0f};
+  for (float n : vals)
+    for (float k : vals)
+      for (int i = 0; i <= 64; ++i) {
+        float c = i / 64.0f;
+        float F = fresnel_conductor1(c, n, k);
+        ASSERT_TRUE(std::isfinite(F) && F >= 0.0f && F <= 1.0f) << n << " " << k << " " << c << ": " << F;
+      }
+}
+
+// ---- Finiteness ---------------------------------------------------------------
+
+TEST(Microfacet, FiniteEverywhere) {
+  const float zs[] = {1.0f, 0.5f, 1e-2f, 1e-4f, 1e-7f};
+  const float us[] = {0.0f, 1e-7f, 0.5f, 0.999f, kOneMinusUlp};
+  struct Case { float ax, ay; };
+  const Case cases[] = {{GGX_ALPHA_MIN, GGX_ALPHA_MIN}, {1e-3f, 1e-3f}, {0.5f, 0.5f}, {1.0f, 1.0f}, {GGX_ALPHA_MIN, 1.0f}};
+  Rng rng = test_rng(123);
+  for (const Case& cs : cases)
+    for (int kind : {MF_CONDUCTOR_F0, MF_CONDUCTOR})
+      for (float z : zs) {
+        vec3 wo = v3(std::sqrt((1.0f - z) * (1.0f + z)), 0.0f, z);
+        Bsdf b = conductor(cs.ax, cs.ay, v3s(0.8f), kind, kind == MF_CONDUCTOR ? v3(0.0f, 0.2f, 3.0f) : v3s(0.9f),
+                           v3(1.0f, 3.4f, 0.0f));
+        for (float u1 : us)
+          for (float u2 : us) {
+            BsdfSample s;
+            if (!bsdf_sample(&b, wo, 0.3f, u1, u2, PART_NONSPEC, &s)) continue;
+            ASSERT_TRUE(visfinite(s.wi) && visfinite(s.weight) && std::isfinite(s.pdf))
+                << cs.ax << " " << z << " " << u1 << " " << u2;
+            ASSERT_NEAR(vlen(s.wi), 1.0f, 1e-5f);
+            ASSERT_GE(s.pdf, 0.0f);
+            ASSERT_GE(vmaxc(s.weight) * 0.8f, 0.0f);
+            ASSERT_LE(vmaxc(s.weight) * 0.8f, 0.8f + 1e-5f);  // ks F G1 / P <= 1 with P = 0.8
+            ASSERT_TRUE(visfinite(bsdf_eval(&b, wo, s.wi, PART_NONSPEC)));
+            ASSERT_TRUE(std::isfinite(bsdf_pdf(&b, wo, s.wi, PART_NONSPEC)));
+          }
+        for (int i = 0; i < 2000; ++i) {
+          vec3 wi = sample_uniform_sphere(rng_u01(&rng), rng_u01(&rng));
+          if (i == 0) wi = v3(-wo.x, -wo.y, wo.z);  // the mirror direction, D's peak
+          if (i == 1) wi = wo;                        // retro-reflection
+          if (i == 2) wi = v3(-wo.x, 0.0f, 0.0f);     // on the horizon
+          vec3 f = bsdf_eval(&b, wo, wi, PART_NONSPEC);
+          float p = bsdf_pdf(&b, wo, wi, PART_NONSPEC);
+          ASSERT_TRUE(visfinite(f) && std::isfinite(p)) << cs.ax << " " << z << " " << i;
+          ASSERT_GE(vmaxc(f) + 0.0f, 0.0f);
+          ASSERT_GE(p, 0.0f);
+        }
+      }
+}
+
+// A smooth conductor is the mirror with the conductor's Fresnel.
+TEST(Microfacet, SmoothConductorMirror) {
+  Bsdf b = conductor(1.0f, 1.0f, v3s(0.0f), MF_CONDUCTOR, kGoldEta, kGoldK);
+  b.spec_kind = SPEC_MIRROR;
+  b.km = v3(1.0f, 1.0f, 0.5f);
+  vec3 wo = dir_theta_phi(1.2, 0.3);
+  BsdfSample s;
+  ASSERT_TRUE(bsdf_sample(&b, wo, 0.5f, 0.5f, 0.5f, PART_SPEC, &s));
+  EXPECT_EQ(s.part, PART_SPEC);
+  EXPECT_EQ(s.wi.z, wo.z);
+  EXPECT_FLOAT_EQ(s.weight.x, fresnel_conductor1(wo.z, kGoldEta.x, kGoldK.x));  // km / P = 1
+  EXPECT_FLOAT_EQ(s.weight.z, 0.5f * fresnel_conductor1(wo.z, kGoldEta.z, kGoldK.z));
+}
