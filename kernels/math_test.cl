@@ -54,6 +54,7 @@ QFN int math_seq_pm(const float* in, float* out) {
   bs.spec_kind = SPEC_NONE;
   bs.ior = 1.0f;
   bs.mf_kind = MF_NONE;
+  bs.table = 0;
   math_put3(out, &k, bsdf_eval(&bs, a, b, PART_DIFFUSE)); /* kd / pi: a product */
   out[k++] = vdot(vcross(a, b), c) * s - t * u;
   return k;
@@ -85,6 +86,7 @@ QFN int math_seq_div_sqrt(const float* in, float* out) {
   bs.spec_kind = SPEC_NONE;
   bs.ior = 1.0f;
   bs.mf_kind = MF_NONE;
+  bs.table = 0;
   out[k++] = bsdf_select_scale(&bs, PART_NONSPEC);
   return k;
 }

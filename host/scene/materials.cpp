@@ -1,6 +1,8 @@
 // materials.cpp: the "materials" block (materials.h, docs/scene-format.md).
 #include "scene/materials.h"
 
+#include "scene/plastic_tables.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstring>
@@ -91,6 +93,8 @@ Material blank_material() {
   m.tex_kind = TEX_CONST;
   m.tex_index = -1;
   m.two_sided = 1;
+  m.mf_kind = MF_NONE;
+  m.mf_table = -1;
   return m;
 }
 
@@ -133,7 +137,7 @@ bool ggx_lobe_is_fs(const JNode& j, const char* part, const Material& m, double 
 // "conductor": {"f0": c} or {"eta": [..], "k": [..]}, "specular", roughness.
 Material parse_conductor(const JNode& j, double max_lobe_angle_deg, Material m) {
   JNode c = j.at("conductor");
-  if (j.has("diffuse") || j.has("lobe") || j.has("mirror") || j.has("dielectric"))
+  if (j.has("diffuse") || j.has("lobe") || j.has("mirror") || j.has("dielectric") || j.has("plastic"))
     c.fail("a conductor is a material on its own: no \"diffuse\", \"lobe\", \"mirror\" or \"dielectric\" beside it");
   c.allow_keys({"f0", "eta", "k", "specular", "alpha", "alpha_u", "alpha_v"});
   if (c.has("f0") == (c.has("eta") || c.has("k")))
@@ -160,21 +164,68 @@ Material parse_conductor(const JNode& j, double max_lobe_angle_deg, Material m) 
   return m;
 }
 
+// "plastic": {"diffuse": ..., "ior": n, "alpha": a, "nonlinear": b}: Mitsuba's
+// plastic (alpha 0) or roughplastic, with the coat's tables (plastic_tables.h).
+Material parse_plastic(const JNode& j, double max_lobe_angle_deg, Material m, Scene& scene,
+                       const SceneLimits& limits) {
+  JNode p = j.at("plastic");
+  if (j.has("diffuse") || j.has("lobe") || j.has("mirror") || j.has("dielectric"))
+    p.fail("a plastic is a material on its own: its base is the plastic's \"diffuse\"; no \"diffuse\", \"lobe\", "
+           "\"mirror\" or \"dielectric\" beside it");
+  p.allow_keys({"diffuse", "ior", "alpha", "nonlinear"});
+  if (p.has("diffuse")) {
+    parse_diffuse(p.at("diffuse"), m, scene, limits);
+  } else {
+    set3(m.kd, v3s(0.5f));  // Mitsuba's default diffuse_reflectance
+    set3(m.kd2, v3s(0.5f));
+  }
+  double eta = 1.49;  // Mitsuba's polypropylene; the importer passes int_ior / ext_ior
+  if (p.has("ior")) {
+    JNode ior = p.at("ior");
+    eta = ior.number(1.0, 10.0);
+    if (!(eta > 1.0)) ior.fail("ior must exceed 1");
+  }
+  m.mf_kind = MF_PLASTIC;
+  m.ior = float(eta);
+  m.mf_nonlinear = p.boolean_or("nonlinear", false) ? 1 : 0;
+  m.alpha_u = m.alpha_v = float(p.number_or("alpha", 0.0, 0.0, 1.0));
+  // Mitsuba's specular_sampling_weight w = s_mean / (d_mean + s_mean), s_mean = 1:
+  // the diffuse part's selection factor is (1 - w) / w = d_mean.
+  vec3 dm = m.tex_kind == TEX_CHECKER ? vscale(vadd(v3a(m.kd), v3a(m.kd2)), 0.5f) : v3a(m.kd);
+  m.mf_dsel = (dm.x + dm.y + dm.z) / 3.0f;
+  const bool fs = ggx_lobe_is_fs(j, "coat", m, max_lobe_angle_deg);  // also checks "split"
+  if (m.alpha_u == 0.0f) {
+    m.spec_kind = SPEC_MIRROR;  // the smooth coat: the mirror with the dielectric's Fresnel
+    set3(m.km, v3s(1.0f));
+    m.mf_table = -1;
+    m.mf_fdr = float(fresnel_diffuse_reflectance_fit(1.0 / eta));
+  } else {
+    set3(m.ks, v3s(1.0f));  // the rough coat is the lobe part
+    float t[PLASTIC_TABLE_RES];
+    rough_plastic_tables(m.alpha_u, eta, t, &m.mf_fdr);
+    m.mf_table = int(scene.texels.size());
+    scene.texels.insert(scene.texels.end(), t, t + PLASTIC_TABLE_RES);
+    if (fs) m.qs_mask |= QS_LOBE;
+  }
+  return m;
+}
+
 Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene, const SceneLimits& limits) {
-  j.allow_keys({"diffuse", "lobe", "mirror", "dielectric", "conductor", "index_matched", "two_sided", "split"});
+  j.allow_keys({"diffuse", "lobe", "mirror", "dielectric", "conductor", "plastic", "index_matched", "two_sided", "split"});
   Material m = blank_material();
   m.two_sided = j.boolean_or("two_sided", true) ? 1 : 0;
 
   const bool has_d = j.has("diffuse"), has_l = j.has("lobe"), has_m = j.has("mirror");
   if (j.boolean_or("index_matched", false)) {
     // The boundary of a medium that light crosses unchanged (a null interface).
-    if (has_d || has_l || has_m || j.has("dielectric") || j.has("conductor") || j.has("split"))
+    if (has_d || has_l || has_m || j.has("dielectric") || j.has("conductor") || j.has("plastic") || j.has("split"))
       j.at("index_matched").fail("an index-matched boundary is a material on its own: no \"diffuse\", \"lobe\", "
                                  "\"mirror\", \"dielectric\" or \"split\" beside it");
     m.spec_kind = SPEC_NULL;
     return m;
   }
   if (j.has("conductor")) return parse_conductor(j, max_lobe_angle_deg, m);
+  if (j.has("plastic")) return parse_plastic(j, max_lobe_angle_deg, m, scene, limits);
   if (j.has("dielectric")) {
     JNode d = j.at("dielectric");
     if (has_d || has_l || has_m || j.has("split"))

@@ -62,6 +62,11 @@ typedef struct {
                     conductor of albedo ks, or the mirror (km) has the conductor's Fresnel */
   float ax, ay;  /* GGX roughness along the frame's t and b (microfacet.h) */
   vec3 eta, k;   /* conductor: complex index eta + i k, or f0 in eta (MF_CONDUCTOR_F0) */
+  /* MF_PLASTIC (see "Plastic" below): the coat's index is ior */
+  float fdr;     /* internal diffuse Fresnel reflectance of the coat */
+  float dsel;    /* diffuse selection factor (1 - w) / w */
+  int nonlinear;
+  QG const float* table; /* rough coat: external transmittance t(cos), PLASTIC_TABLE_RES values; 0 smooth */
 } Bsdf;
 
 typedef struct {
@@ -76,6 +81,17 @@ typedef struct {
  * ignored) and its specular part has albedo 1: it reflects or transmits all. */
 QFN float bsdf_part_albedo(const Bsdf* b, int part) {
   int diel = b->spec_kind == SPEC_DIELECTRIC;
+#if QF_MICROFACET
+  /* A plastic's parts: the diffuse base (its albedo an upper bound) and the
+   * coat, as the lobe (rough) or the mirror (smooth), whose reflectance is
+   * at most 1; bsdf_part_albedo_at gives the values for a direction. */
+  if (b->mf_kind == MF_PLASTIC) {
+    if (part == PART_DIFFUSE) return clamp(vmaxc(b->kd), 0.0f, 1.0f);
+    if (part == PART_LOBE) return vmaxc(b->ks) > 0.0f ? 1.0f : 0.0f;
+    if (part == PART_SPEC) return b->spec_kind == SPEC_MIRROR ? 1.0f : 0.0f;
+    return 0.0f;
+  }
+#endif
   if (part == PART_DIFFUSE) return diel ? 0.0f : clamp(vmaxc(b->kd), 0.0f, 1.0f);
   if (part == PART_LOBE) return diel ? 0.0f : clamp(vmaxc(b->ks), 0.0f, 1.0f);
   if (part == PART_SPEC) {
@@ -83,6 +99,78 @@ QFN float bsdf_part_albedo(const Bsdf* b, int part) {
     if (b->spec_kind == SPEC_MIRROR) return clamp(vmaxc(b->km), 0.0f, 1.0f);
   }
   return 0.0f;
+}
+
+/* ---- Plastic (QF_MICROFACET) ------------------------------------------------
+ * Mitsuba 3's plastic (smooth coat) and roughplastic (GGX coat of roughness
+ * alpha), a diffuse base kd under a dielectric coat of relative index
+ * eta = ior, with internal reflection between base and coat:
+ *   coat, rough   f = F(wo.m) D G / (4 wo.z wi.z)   (the lobe part, as the
+ *                 conductor's with the dielectric Fresnel, ks = 1)
+ *   coat, smooth  the mirror, reflectance F(wo.z)
+ *   base          f = kd' t(wo.z) t(wi.z) / (pi eta^2),
+ *                 kd' = kd / (1 - Fdr)  or, "nonlinear",  kd / (1 - kd Fdr),
+ * t the coat's external transmittance: 1 - F(cos) for a smooth coat, and for
+ * a rough one 1 - (the coat's directional albedo), tabulated at
+ * PLASTIC_TABLE_RES cosines and interpolated linearly as Mitsuba does; Fdr
+ * the coat's internal diffuse reflectance. The host computes both
+ * (host/scene/materials.cpp, plastic_tables). The base is truly diffuse (Fd).
+ *
+ * Part selection keeps Mitsuba's ratio of the two components' sampling
+ * probabilities, (1 - t) w : t (1 - w), w = s_mean / (d_mean + s_mean): the
+ * coat's albedo for the roulette is 1 - t(wo.z) (its reflectance), the base's
+ * t(wo.z) (1 - w) / w = t d_mean, and the remaining probability is absorption. */
+
+#if QF_MICROFACET
+QFN float plastic_transmittance(const Bsdf* b, float c) {
+  c = clamp(c, 0.0f, 1.0f);
+  if (b->table == 0) {
+    float ct;
+    return 1.0f - fresnel_dielectric(c, 1.0f, b->ior, &ct);
+  }
+  float x = c * (float)(PLASTIC_TABLE_RES - 1);
+  int i = (int)x;
+  if (i > PLASTIC_TABLE_RES - 2) i = PLASTIC_TABLE_RES - 2;
+  float w1 = x - (float)i;
+  return (1.0f - w1) * b->table[i] + w1 * b->table[i + 1];
+}
+
+/* f of the plastic's base (no cosine). */
+QFN vec3 plastic_diffuse_eval(const Bsdf* b, vec3 wo, vec3 wi) {
+  vec3 den = b->nonlinear ? vsub(v3s(1.0f), vscale(b->kd, b->fdr)) : v3s(1.0f - b->fdr);
+  vec3 kd = v3(b->kd.x / den.x, b->kd.y / den.y, b->kd.z / den.z);
+  float s = plastic_transmittance(b, wo.z) * plastic_transmittance(b, wi.z) * Q_INV_PI / (b->ior * b->ior);
+  return vscale(kd, s);
+}
+#endif
+
+/* The albedo the roulette gives `part` for a path arriving from wo (above
+ * the surface): bsdf_part_albedo but for a plastic, whose values depend on wo. */
+QFN float bsdf_part_albedo_at(const Bsdf* b, int part, vec3 wo) {
+#if QF_MICROFACET
+  if (b->mf_kind == MF_PLASTIC) {
+    float a = bsdf_part_albedo(b, part);
+    if (!(a > 0.0f)) return 0.0f;
+    float t = plastic_transmittance(b, wo.z);
+    return part == PART_DIFFUSE ? clamp(t * b->dsel, 0.0f, 1.0f) : clamp(1.0f - t, 0.0f, 1.0f);
+  }
+#endif
+  (void)wo;
+  return bsdf_part_albedo(b, part);
+}
+
+/* 1 / max(1, sum of the requested parts' albedos at wo): P_k = a_k(wo) * this. */
+QFN float bsdf_select_scale_at(const Bsdf* b, vec3 wo, int parts) {
+  float sum = 0.0f;
+  if (parts & PART_DIFFUSE) sum += bsdf_part_albedo_at(b, PART_DIFFUSE, wo);
+  if (parts & PART_LOBE) sum += bsdf_part_albedo_at(b, PART_LOBE, wo);
+  if (parts & PART_SPEC) sum += bsdf_part_albedo_at(b, PART_SPEC, wo);
+  return 1.0f / qmax(1.0f, sum);
+}
+
+/* Probability that bsdf_sample(..., wo, ..., parts) picks `part`. */
+QFN float bsdf_part_prob_at(const Bsdf* b, int part, vec3 wo, int parts) {
+  return (parts & part) ? bsdf_part_albedo_at(b, part, wo) * bsdf_select_scale_at(b, wo, parts) : 0.0f;
 }
 
 /* 1 / max(1, sum of the requested parts' albedos): P_k = a_k * this. */
@@ -125,11 +213,17 @@ QFN float lobe_cos_pow(float n, float om) {
  * such a material (a smooth conductor) reflects km F(wo.z). G1 / cos is formed
  * without dividing by a cosine that may be tiny (ggx_g1_over_cos). */
 
-/* The conductor's Fresnel at |cos| c; 1 for a material without one. */
-QFN vec3 bsdf_conductor_fresnel(const Bsdf* b, float c) {
+/* The Fresnel reflectance of the lobe's microfacets or of the mirror at
+ * |cos| c: a conductor's, a plastic coat's (dielectric, index ior); 1 for a
+ * material without one (Phong, a plain mirror). */
+QFN vec3 bsdf_surface_fresnel(const Bsdf* b, float c) {
 #if QF_MICROFACET
   if (b->mf_kind == MF_CONDUCTOR) return fresnel_conductor(c, b->eta, b->k);
   if (b->mf_kind == MF_CONDUCTOR_F0) return fresnel_schlick(c, b->eta);
+  if (b->mf_kind == MF_PLASTIC) {
+    float ct;
+    return v3s(fresnel_dielectric(c, 1.0f, b->ior, &ct));
+  }
 #endif
   (void)b;
   (void)c;
@@ -158,7 +252,7 @@ QFN vec3 ggx_conductor_eval(const Bsdf* b, vec3 wo, vec3 wi) {
   float d = ggx_d(m, b->ax, b->ay);
   if (!(d > 0.0f)) return v3s(0.0f);
   float g = ggx_g1_over_cos(wo, m, b->ax, b->ay) * ggx_g1_over_cos(wi, m, b->ax, b->ay);
-  vec3 F = bsdf_conductor_fresnel(b, vdot(wo, m));
+  vec3 F = bsdf_surface_fresnel(b, vdot(wo, m));
   return vscale(vmul(b->ks, F), 0.25f * d * g);
 }
 
@@ -176,6 +270,9 @@ QFN vec3 bsdf_eval(const Bsdf* b, vec3 wo, vec3 wi, int parts) {
   vec3 f = v3s(0.0f);
   if (!(wo.z > 0.0f) || !(wi.z > 0.0f) || b->spec_kind == SPEC_DIELECTRIC) return f;
   if (parts & PART_DIFFUSE) f = vscale(b->kd, Q_INV_PI);
+#if QF_MICROFACET
+  if ((parts & PART_DIFFUSE) && b->mf_kind == MF_PLASTIC) f = plastic_diffuse_eval(b, wo, wi);
+#endif
   if ((parts & PART_LOBE) && vmaxc(b->ks) > 0.0f) {
 #if QF_MICROFACET
     if (b->mf_kind != MF_NONE) return vadd(f, ggx_conductor_eval(b, wo, wi));
@@ -191,11 +288,11 @@ QFN vec3 bsdf_eval(const Bsdf* b, vec3 wo, vec3 wi, int parts) {
  * discarded by bsdf_sample, so the density there is 0, as returned. */
 QFN float bsdf_pdf(const Bsdf* b, vec3 wo, vec3 wi, int parts) {
   if (!(wo.z > 0.0f) || !(wi.z > 0.0f) || b->spec_kind == SPEC_DIELECTRIC) return 0.0f;
-  float scale = bsdf_select_scale(b, parts);
+  float scale = bsdf_select_scale_at(b, wo, parts);
   float p = 0.0f;
-  if (parts & PART_DIFFUSE) p += bsdf_part_albedo(b, PART_DIFFUSE) * scale * wi.z * Q_INV_PI;
+  if (parts & PART_DIFFUSE) p += bsdf_part_albedo_at(b, PART_DIFFUSE, wo) * scale * wi.z * Q_INV_PI;
   if (parts & PART_LOBE) {
-    float pl = bsdf_part_albedo(b, PART_LOBE) * scale;
+    float pl = bsdf_part_albedo_at(b, PART_LOBE, wo) * scale;
 #if QF_MICROFACET
     if (pl > 0.0f && b->mf_kind != MF_NONE) return p + pl * ggx_reflect_pdf(b, wo, wi);
 #endif
@@ -225,9 +322,9 @@ QFN float bsdf_radiance_scale(const Bsdf* b, vec3 wo, vec3 wi) {
 QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int parts, BsdfSample* s) {
   int diel = b->spec_kind == SPEC_DIELECTRIC;
   if (!diel && !(wo.z > 0.0f)) return 0;
-  float a_d = (parts & PART_DIFFUSE) ? bsdf_part_albedo(b, PART_DIFFUSE) : 0.0f;
-  float a_l = (parts & PART_LOBE) ? bsdf_part_albedo(b, PART_LOBE) : 0.0f;
-  float a_s = (parts & PART_SPEC) ? bsdf_part_albedo(b, PART_SPEC) : 0.0f;
+  float a_d = (parts & PART_DIFFUSE) ? bsdf_part_albedo_at(b, PART_DIFFUSE, wo) : 0.0f;
+  float a_l = (parts & PART_LOBE) ? bsdf_part_albedo_at(b, PART_LOBE, wo) : 0.0f;
+  float a_s = (parts & PART_SPEC) ? bsdf_part_albedo_at(b, PART_SPEC, wo) : 0.0f;
   float scale = 1.0f / qmax(1.0f, a_d + a_l + a_s);
   /* x in [0, max(1, sum)): the intervals [0, a_d), [a_d, a_d + a_l), ... pick
    * the part; the rest of the range, [sum, 1), is absorption. A part with
@@ -241,6 +338,9 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
     s->wi = wi;
     s->pdf = wi.z * Q_INV_PI;
     s->weight = vscale(b->kd, 1.0f / p); /* (kd/pi) cos / (p cos/pi) */
+#if QF_MICROFACET
+    if (b->mf_kind == MF_PLASTIC) s->weight = vscale(plastic_diffuse_eval(b, wo, wi), M_PI_F / p);
+#endif
     s->part = PART_DIFFUSE;
     return 1;
   }
@@ -256,7 +356,7 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
       if (!(om > 0.0f) || !(wi.z > 0.0f)) return 0; /* below the surface: weight 0 */
       s->wi = wi;
       s->pdf = 0.25f * ggx_d(m, b->ax, b->ay) * ggx_g1_over_cos(wo, m, b->ax, b->ay);
-      s->weight = vscale(vmul(b->ks, bsdf_conductor_fresnel(b, om)), ggx_g1(wi, m, b->ax, b->ay) / p);
+      s->weight = vscale(vmul(b->ks, bsdf_surface_fresnel(b, om)), ggx_g1(wi, m, b->ax, b->ay) / p);
       s->part = PART_LOBE;
       return 1;
     }
@@ -291,7 +391,7 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
     vec3 refl = v3(-wo.x, -wo.y, wo.z);
     if (!diel) {
       s->wi = refl;
-      s->weight = vscale(vmul(b->km, bsdf_conductor_fresnel(b, wo.z)), 1.0f / p);
+      s->weight = vscale(vmul(b->km, bsdf_surface_fresnel(b, wo.z)), 1.0f / p);
       return 1;
     }
     /* Dielectric: wo.z <= 0 is inside, where the index is ior. Reflect with

@@ -12,7 +12,8 @@
   QL_FIELD(Material, km) QL_FIELD(Material, ior) QL_FIELD(Material, kd2) QL_FIELD(Material, tex_scale) \
   QL_FIELD(Material, tex_kind) QL_FIELD(Material, tex_index) QL_FIELD(Material, two_sided) QL_FIELD(Material, qs_mask) \
   QL_FIELD(Material, mf_eta) QL_FIELD(Material, mf_kind) QL_FIELD(Material, mf_k) QL_FIELD(Material, alpha_u) \
-  QL_FIELD(Material, alpha_v) \
+  QL_FIELD(Material, alpha_v) QL_FIELD(Material, mf_fdr) QL_FIELD(Material, mf_table) QL_FIELD(Material, mf_nonlinear) \
+  QL_FIELD(Material, mf_dsel) \
   QL_SIZE(TextureInfo) QL_FIELD(TextureInfo, width) QL_FIELD(TextureInfo, height) \
   QL_SIZE(Medium) QL_FIELD(Medium, g) QL_FIELD(Medium, sigma_a) QL_FIELD(Medium, phase) QL_FIELD(Medium, sigma_t) \
   QL_SIZE(Light) QL_FIELD(Light, tri_count) QL_FIELD(Light, flags) QL_FIELD(Light, value) QL_FIELD(Light, power) \

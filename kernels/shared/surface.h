@@ -94,6 +94,13 @@ QFN Bsdf material_bsdf(const SceneView* s, const SurfaceHit* sh) {
   b.ay = qmax(m->alpha_v, GGX_ALPHA_MIN);
   b.eta = v3ga(m->mf_eta);
   b.k = v3ga(m->mf_k);
+  b.fdr = m->mf_fdr;
+  b.dsel = m->mf_dsel;
+  b.nonlinear = m->mf_nonlinear;
+  b.table = 0;
+#if QF_MICROFACET
+  if (m->mf_kind == MF_PLASTIC && m->mf_table >= 0) b.table = s->texels + m->mf_table;
+#endif
   return b;
 }
 

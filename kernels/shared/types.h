@@ -77,7 +77,9 @@ typedef struct {
  * Microfacet materials (mf_kind != MF_NONE, bsdf.h, microfacet.h) reuse the
  * parts: a rough conductor's GGX lobe is the lobe part (albedo ks = its
  * "specular" multiplier, roughness alpha_u/alpha_v, Fresnel from mf_eta/mf_k),
- * a smooth conductor the mirror (km) with the conductor's Fresnel. */
+ * a smooth conductor the mirror (km) with the conductor's Fresnel; a plastic
+ * is a diffuse part (kd) under a dielectric coat of index ior: the coat is the
+ * lobe part (rough, GGX) or the mirror (smooth), see bsdf.h. */
 typedef struct {
   float kd[3];
   int spec_kind; /* SPEC_NONE, SPEC_MIRROR, SPEC_DIELECTRIC */
@@ -92,10 +94,16 @@ typedef struct {
   int two_sided;
   int qs_mask;       /* QS_DIFFUSE | QS_LOBE: parts declared quasi-specular */
   float mf_eta[3];   /* MF_CONDUCTOR: real part of the relative index; MF_CONDUCTOR_F0: f0 */
-  int mf_kind;       /* MF_NONE, MF_CONDUCTOR, MF_CONDUCTOR_F0 */
+  int mf_kind;       /* MF_NONE, MF_CONDUCTOR, MF_CONDUCTOR_F0, MF_PLASTIC */
   float mf_k[3];     /* MF_CONDUCTOR: imaginary part (extinction) of the index */
   float alpha_u;     /* GGX roughness along the shading frame's tangent (0: smooth) */
   float alpha_v;     /* ... along the bitangent */
+  float mf_fdr;      /* MF_PLASTIC: internal diffuse Fresnel reflectance Fdr_int of the coat */
+  int mf_table;      /* MF_PLASTIC, rough: offset in the texel buffer of the coat's external
+                        transmittance t(cos), PLASTIC_TABLE_RES floats at cos = i / (RES - 1); -1 smooth */
+  int mf_nonlinear;  /* MF_PLASTIC: Mitsuba's "nonlinear" (internal scattering shifts the colour) */
+  float mf_dsel;     /* MF_PLASTIC: the diffuse part's selection factor (1 - w) / w, w Mitsuba's
+                        specular_sampling_weight */
   float mf_pad[3];
 } Material;
 
@@ -111,6 +119,8 @@ typedef struct {
 #define MF_NONE 0
 #define MF_CONDUCTOR 1    /* complex index eta + i k, exact Fresnel (fresnel.h) */
 #define MF_CONDUCTOR_F0 2 /* normal-incidence reflectance f0, Schlick's Fresnel */
+#define MF_PLASTIC 3      /* Mitsuba's plastic (smooth coat) / roughplastic (GGX coat) */
+#define PLASTIC_TABLE_RES 64
 
 /* An image texture: a window into the flat float RGB texel buffer. */
 typedef struct {
@@ -279,7 +289,7 @@ typedef struct {
 QSTATIC_ASSERT(bvhnode_size, sizeof(BvhNode) == 128);
 QSTATIC_ASSERT(triverts_size, sizeof(TriVerts) == 48);
 QSTATIC_ASSERT(trishade_size, sizeof(TriShade) == 80);
-QSTATIC_ASSERT(material_size, sizeof(Material) == 128);
+QSTATIC_ASSERT(material_size, sizeof(Material) == 144);
 QSTATIC_ASSERT(texinfo_size, sizeof(TextureInfo) == 16);
 QSTATIC_ASSERT(medium_size, sizeof(Medium) == 48);
 QSTATIC_ASSERT(light_size, sizeof(Light) == 64);

@@ -42,6 +42,9 @@ Bsdf make_bsdf(vec3 kd, vec3 ks, float n, vec3 km = v3s(0.0f), int spec_kind = S
   b.mf_kind = MF_NONE;
   b.ax = b.ay = 1.0f;
   b.eta = b.k = v3s(0.0f);
+  b.fdr = b.dsel = 0.0f;
+  b.nonlinear = 0;
+  b.table = nullptr;
   return b;
 }
 

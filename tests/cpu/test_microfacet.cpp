@@ -9,6 +9,7 @@
 // alpha extremes. Seeds are fixed; QUASAR_TEST_SEED overrides them.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 
@@ -16,6 +17,7 @@
 #include "kernels/shared/rng.h"
 #include "tests/cpu/bsdf_chi2.h"
 #include "tests/cpu/chi2.h"
+#include "scene/plastic_tables.h"
 
 namespace {
 
@@ -42,6 +44,9 @@ Bsdf conductor(float ax, float ay, vec3 spec = v3s(1.0f), int kind = MF_CONDUCTO
   b.ay = ay;
   b.eta = eta;
   b.k = k;
+  b.fdr = b.dsel = 0.0f;
+  b.nonlinear = 0;
+  b.table = nullptr;
   return b;
 }
 
@@ -331,4 +336,178 @@ TEST(Microfacet, SmoothConductorMirror) {
   EXPECT_EQ(s.wi.z, wo.z);
   EXPECT_FLOAT_EQ(s.weight.x, fresnel_conductor1(wo.z, kGoldEta.x, kGoldK.x));  // km / P = 1
   EXPECT_FLOAT_EQ(s.weight.z, 0.5f * fresnel_conductor1(wo.z, kGoldEta.z, kGoldK.z));
+}
+
+// ---- Plastic ------------------------------------------------------------------
+
+namespace {
+
+// A plastic of base kd and index eta: smooth (alpha 0) or rough, with the
+// coat's tables from the host (host/scene/plastic_tables.cpp) in `table`.
+struct Plastic {
+  Bsdf b;
+  float table[PLASTIC_TABLE_RES];
+  Plastic(vec3 kd, float eta, float alpha, bool nonlinear = false) {
+    b = conductor(alpha, alpha, alpha > 0.0f ? v3s(1.0f) : v3s(0.0f), MF_PLASTIC);
+    b.kd = kd;
+    b.ior = eta;
+    b.nonlinear = nonlinear;
+    b.dsel = (kd.x + kd.y + kd.z) / 3.0f;
+    if (alpha > 0.0f) {
+      quasar::rough_plastic_tables(alpha, eta, table, &b.fdr);
+      b.table = table;
+    } else {
+      b.spec_kind = SPEC_MIRROR;
+      b.km = v3s(1.0f);
+      b.fdr = (float)quasar::fresnel_diffuse_reflectance_fit(1.0 / eta);
+      b.table = nullptr;
+    }
+  }
+  Plastic(const Plastic& o) : b(o.b) {
+    std::copy(o.table, o.table + PLASTIC_TABLE_RES, table);
+    if (o.b.table) b.table = table;
+  }
+};
+
+}  // namespace
+
+TEST(PlasticChi2, Sampling) {
+  Plastic rough(v3(0.6f, 0.3f, 0.1f), 1.49f, 0.2f), rougher(v3(0.2f, 0.5f, 0.8f), 1.7f, 0.6f, true),
+      smooth(v3(0.6f, 0.3f, 0.1f), 1.49f, 0.0f);
+  expect_pass(chi2_surface(rough.b, dir_theta_phi(50.0 * kPi / 180.0, 0.3), PART_NONSPEC, 130, "roughplastic a=0.2"));
+  expect_pass(chi2_surface(rougher.b, dir_theta_phi(75.0 * kPi / 180.0, 1.3), PART_NONSPEC, 131, "roughplastic a=0.6"));
+  // The smooth coat is a delta: the chart sees the base alone.
+  expect_pass(chi2_surface(smooth.b, dir_theta_phi(30.0 * kPi / 180.0, 0.3), PART_NONSPEC, 132, "plastic base"));
+}
+
+TEST(Plastic, SampledPdfAndWeightMatchEval) {
+  Rng rng = test_rng(133);
+  for (float alpha : {0.0f, 1e-3f, 0.1f, 0.5f}) {
+    Plastic pl(v3(0.7f, 0.4f, 0.2f), 1.5f, alpha, alpha == 0.1f);
+    const Bsdf& b = pl.b;
+    const double tol = 1e-5 + 2e-6 / std::max(alpha, 1e-4f);
+    const int parts = PART_NONSPEC | PART_SPEC;
+    int count[3] = {0, 0, 0};
+    for (int i = 0; i < 20000; ++i) {
+      vec3 wo = dir_theta_phi(std::acos(std::max(1e-3f, rng_u01(&rng))), 2.0 * kPi * rng_u01(&rng));
+      BsdfSample s;
+      if (!bsdf_sample(&b, wo, rng_u01(&rng), rng_u01(&rng), rng_u01(&rng), parts, &s)) continue;
+      count[s.part == PART_DIFFUSE ? 0 : (s.part == PART_LOBE ? 1 : 2)] += 1;
+      double pk = bsdf_part_prob_at(&b, s.part, wo, parts);
+      ASSERT_GT(pk, 0.0);
+      if (s.part == PART_SPEC) {
+        // The smooth coat: F(wo.z) / P.
+        float ct;
+        ASSERT_NEAR(s.weight.x, fresnel_dielectric(wo.z, 1.0f, 1.5f, &ct) / pk, 1e-5 / pk);
+        continue;
+      }
+      if (s.part == PART_LOBE && vlen2(vadd(wo, s.wi)) < 0.01f) continue;
+      double pdf = bsdf_pdf(&b, wo, s.wi, s.part) / bsdf_part_albedo_at(&b, s.part, wo);
+      ASSERT_NEAR(s.pdf, pdf, tol * pdf) << "alpha " << alpha << " part " << s.part;
+      vec3 f = bsdf_eval(&b, wo, s.wi, s.part);
+      double want[3] = {f.x * s.wi.z / (pk * pdf), f.y * s.wi.z / (pk * pdf), f.z * s.wi.z / (pk * pdf)};
+      double got[3] = {s.weight.x, s.weight.y, s.weight.z};
+      for (int c = 0; c < 3; ++c) ASSERT_NEAR(got[c], want[c], 2.0 * tol * want[c] + 1e-30) << "part " << s.part;
+      // The mixture's pdf is sum_k P_k pdf_k.
+      double mix = 0.0;
+      for (int k = PART_DIFFUSE; k <= PART_LOBE; k <<= 1) {
+        float a = bsdf_part_albedo_at(&b, k, wo);
+        if (a > 0.0f) mix += bsdf_part_prob_at(&b, k, wo, parts) * bsdf_pdf(&b, wo, s.wi, k) / a;
+      }
+      ASSERT_NEAR(bsdf_pdf(&b, wo, s.wi, parts), mix, 1e-5 * mix);
+    }
+    EXPECT_GT(count[0], 1000) << alpha;
+    EXPECT_GT(count[alpha > 0.0f ? 1 : 2], 300) << alpha;
+  }
+}
+
+TEST(Plastic, Reciprocity) {
+  Rng rng = test_rng(134);
+  for (float alpha : {0.0f, 0.05f, 0.7f}) {
+    Plastic pl(v3(0.7f, 0.4f, 0.2f), 1.49f, alpha, true);
+    for (int i = 0; i < 20000; ++i) {
+      vec3 wo = sample_cosine_hemisphere(rng_u01(&rng), rng_u01(&rng));
+      vec3 wi = sample_uniform_sphere(rng_u01(&rng), rng_u01(&rng));
+      vec3 f1 = bsdf_eval(&pl.b, wo, wi, PART_NONSPEC), f2 = bsdf_eval(&pl.b, wi, wo, PART_NONSPEC);
+      ASSERT_NEAR(f1.x, f2.x, 1e-5f * f1.x);
+      ASSERT_NEAR(f1.z, f2.z, 1e-5f * f1.z);
+    }
+  }
+}
+
+// The coat tables against what they must reduce to: a nearly smooth coat
+// reflects the smooth Fresnel F(mu), and its internal diffuse reflectance is
+// the fit's (Mitsuba's plastic); every value in [0, 1].
+TEST(Plastic, CoatTables) {
+  float t[PLASTIC_TABLE_RES], fdr;
+  quasar::rough_plastic_tables(1e-3, 1.5, t, &fdr);
+  for (int i = 1; i < PLASTIC_TABLE_RES; ++i) {
+    float mu = i / float(PLASTIC_TABLE_RES - 1), ct;
+    // Within 5 degrees of grazing, G1 of the 1e-3 surface shadows 1e-3 of the light.
+    EXPECT_NEAR(t[i], 1.0f - fresnel_dielectric(mu, 1.0f, 1.5f, &ct), mu < 0.09f ? 5e-3 : 2e-3) << mu;
+  }
+  const double fit = quasar::fresnel_diffuse_reflectance_fit(1.0 / 1.5);
+  std::printf("[plastic] eta 1.5: Fdr_int rough(1e-3) %.5f, fit %.5f; t(1) %.5f\n", fdr, fit, t[PLASTIC_TABLE_RES - 1]);
+  // Mitsuba's Fdr_int is a plain mean over the 64 cosines, not a quadrature: 1.5 % off the integral.
+  EXPECT_NEAR(fdr, fit, 0.015);
+  for (double a : {0.1, 0.5, 1.0}) {
+    quasar::rough_plastic_tables(a, 1.49, t, &fdr);
+    std::printf("[plastic] alpha %.1f eta 1.49: t(0) %.4f t(0.5) %.4f t(1) %.4f Fdr_int %.4f\n", a, t[0],
+                t[PLASTIC_TABLE_RES / 2], t[PLASTIC_TABLE_RES - 1], fdr);
+    for (float v : t) ASSERT_TRUE(v >= 0.0f && v <= 1.0f);
+    ASSERT_TRUE(fdr >= 0.0f && fdr <= 1.0f);
+  }
+}
+
+// White furnace: a white base (kd = 1, linear) under the coat reflects at
+// most what arrives, to the accuracy of Mitsuba's model (its Fdr is a fit, its
+// tables interpolated: 1 %); report the albedos.
+TEST(Plastic, WhiteFurnace) {
+  Rng rng = test_rng(135);
+  const int N = 100000;
+  for (float alpha : {0.0f, 0.1f, 0.5f, 1.0f})
+    for (double th : {0.0, 45.0, 80.0, 89.0}) {
+      Plastic pl(v3s(1.0f), 1.49f, alpha);
+      vec3 wo = dir_theta_phi(th * kPi / 180.0, 0.2);
+      double sum = 0.0, sum2 = 0.0;
+      for (int i = 0; i < N; ++i) {
+        BsdfSample s;
+        double w = 0.0;
+        if (bsdf_sample(&pl.b, wo, rng_u01(&rng), rng_u01(&rng), rng_u01(&rng), PART_NONSPEC | PART_SPEC, &s))
+          w = s.weight.x;
+        ASSERT_TRUE(std::isfinite(w));
+        sum += w;
+        sum2 += w * w;
+      }
+      double mean = sum / N, sd = std::sqrt(std::max(0.0, sum2 / N - mean * mean) / N);
+      std::printf("[furnace] plastic alpha %-4g theta_o %4.0f: albedo %.5f +- %.5f\n", alpha, th, mean, sd);
+      EXPECT_LE(mean, 1.01 + 4.0 * sd) << alpha << " " << th;
+      if (alpha == 0.0f) {
+        EXPECT_NEAR(mean, 1.0, 0.01 + 4.0 * sd) << th;  // a smooth coat over a white base loses nothing
+      }
+    }
+}
+
+TEST(Plastic, FiniteEverywhere) {
+  const float zs[] = {1.0f, 0.5f, 1e-2f, 1e-4f, 1e-7f};
+  const float us[] = {0.0f, 1e-7f, 0.5f, kOneMinusUlp};
+  Rng rng = test_rng(136);
+  for (float alpha : {0.0f, GGX_ALPHA_MIN, 0.5f, 1.0f})
+    for (float z : zs) {
+      Plastic pl(v3(1.0f, 0.5f, 0.0f), 1.49f, alpha, true);
+      vec3 wo = v3(std::sqrt((1.0f - z) * (1.0f + z)), 0.0f, z);
+      for (float u0 : {0.0f, 0.3f, 0.6f, 0.95f})
+        for (float u1 : us)
+          for (float u2 : us) {
+            BsdfSample s;
+            if (!bsdf_sample(&pl.b, wo, u0, u1, u2, PART_NONSPEC | PART_SPEC, &s)) continue;
+            ASSERT_TRUE(visfinite(s.wi) && visfinite(s.weight) && std::isfinite(s.pdf)) << alpha << " " << z;
+            ASSERT_GE(vmaxc(s.weight), 0.0f);
+          }
+      for (int i = 0; i < 2000; ++i) {
+        vec3 wi = i == 0 ? v3(-wo.x, -wo.y, wo.z) : sample_uniform_sphere(rng_u01(&rng), rng_u01(&rng));
+        ASSERT_TRUE(visfinite(bsdf_eval(&pl.b, wo, wi, PART_NONSPEC)));
+        ASSERT_TRUE(std::isfinite(bsdf_pdf(&pl.b, wo, wi, PART_NONSPEC | PART_SPEC)));
+      }
+    }
 }

@@ -265,6 +265,147 @@ TEST(SceneMaterials, GlobalAngleCriterion) {
   EXPECT_EQ(s.materials[0].qs_mask, QS_LOBE);
 }
 
+// The "conductor" material (microfacet.h): Fresnel given by f0 or eta + i k,
+// roughness, the smooth case as a mirror, the split by the GGX lobe width.
+TEST(SceneMaterials, Conductor) {
+  Scene s = load_text(scene_text(
+      R"({"m": {"diffuse": [0.5, 0.5, 0.5]},
+          "polished": {"conductor": {"f0": [0.9, 0.6, 0.3], "alpha": 0.05}},
+          "matte": {"conductor": {"eta": [0.2, 0.4, 1.4], "k": [3.4, 2.4, 1.8], "alpha": 0.3, "specular": [0.5, 0.5, 0.5]}},
+          "forced_fd": {"conductor": {"f0": [1, 1, 1], "alpha": 0.01}, "split": {"conductor": "Fd"}},
+          "forced_fs": {"conductor": {"f0": [1, 1, 1], "alpha_u": 0.5, "alpha_v": 0.2}, "split": {"conductor": "Fs"}},
+          "smooth": {"conductor": {"eta": [0, 0, 0], "k": [1, 1, 1], "specular": [0.8, 0.8, 0.8]}}})",
+      std::string("[") + kLight + "]"));
+  auto mat = [&](const char* n) { return s.materials[size_t(material_index(s, n))]; };
+  EXPECT_EQ(mat("polished").mf_kind, MF_CONDUCTOR_F0);
+  EXPECT_EQ(mat("polished").mf_eta[1], 0.6f);
+  EXPECT_EQ(mat("polished").ks[0], 1.0f);  // "specular" defaults to 1
+  EXPECT_EQ(mat("polished").alpha_u, 0.05f);
+  EXPECT_EQ(mat("polished").alpha_v, 0.05f);
+  EXPECT_EQ(mat("polished").qs_mask, QS_LOBE);  // 3.7 deg < 10 deg
+  EXPECT_EQ(mat("matte").mf_kind, MF_CONDUCTOR);
+  EXPECT_EQ(mat("matte").mf_k[0], 3.4f);
+  EXPECT_EQ(mat("matte").ks[2], 0.5f);
+  EXPECT_EQ(mat("matte").qs_mask, 0);  // 23 deg
+  EXPECT_EQ(mat("forced_fd").qs_mask, 0);
+  EXPECT_EQ(mat("forced_fs").qs_mask, QS_LOBE);
+  EXPECT_EQ(mat("forced_fs").alpha_u, 0.5f);
+  EXPECT_EQ(mat("forced_fs").alpha_v, 0.2f);
+  EXPECT_EQ(mat("smooth").spec_kind, SPEC_MIRROR);
+  EXPECT_EQ(mat("smooth").km[0], 0.8f);
+  EXPECT_EQ(mat("smooth").mf_kind, MF_CONDUCTOR);
+  EXPECT_EQ(mat("smooth").qs_mask, 0);
+  EXPECT_TRUE(s.features & FEAT_MICROFACET);
+  EXPECT_TRUE(s.features & FEAT_MIRROR);
+  Scene plain = load_text(scene_text(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}})", std::string("[") + kLight + "]"));
+  EXPECT_FALSE(plain.features & FEAT_MICROFACET);
+}
+
+// ggx_half_angle_deg against a bisection of D(theta / 2) = D(0) / 2 in double.
+TEST(SceneMaterials, GgxHalfAngle) {
+  for (double a : {1e-3, 0.01, 0.05, 0.2, 0.5, 0.7}) {
+    auto d = [&](double th) {  // GGX D at half-vector angle th, up to its constant
+      double c2 = std::cos(th) * std::cos(th), t2 = std::tan(th) * std::tan(th);
+      return 1.0 / (c2 * c2 * (a * a + t2) * (a * a + t2));
+    };
+    double lo = 0.0, hi = 0.25 * M_PI;
+    for (int i = 0; i < 200; ++i) {
+      double mid = 0.5 * (lo + hi);
+      (d(mid) > 0.5 * d(0.0) ? lo : hi) = mid;
+    }
+    EXPECT_NEAR(ggx_half_angle_deg(a), 2.0 * lo * 180.0 / M_PI, 1e-6 * (1.0 + ggx_half_angle_deg(a))) << a;
+  }
+  EXPECT_EQ(ggx_half_angle_deg(0.8), 90.0);
+  EXPECT_EQ(ggx_half_angle_deg(1.0), 90.0);
+}
+
+// The "plastic" material: Mitsuba's plastic (alpha 0, the coat a mirror) and
+// roughplastic (the coat a GGX lobe), with the coat's tables in the texel buffer.
+TEST(SceneMaterials, Plastic) {
+  Scene s = load_text(scene_text(
+      R"({"m": {"diffuse": [0.5, 0.5, 0.5]},
+          "rough": {"plastic": {"diffuse": [0.6, 0.3, 0.0], "ior": 1.5, "alpha": 0.05}},
+          "matte": {"plastic": {"alpha": 0.4, "nonlinear": true}, "split": {"coat": "Fs"}},
+          "smooth": {"plastic": {"diffuse": [0.2, 0.2, 0.2]}}})",
+      std::string("[") + kLight + "]"));
+  auto mat = [&](const char* n) { return s.materials[size_t(material_index(s, n))]; };
+  const Material r = mat("rough"), t = mat("matte"), sm = mat("smooth");
+  EXPECT_EQ(r.mf_kind, MF_PLASTIC);
+  EXPECT_EQ(r.spec_kind, SPEC_NONE);
+  EXPECT_EQ(r.ior, 1.5f);
+  EXPECT_EQ(r.kd[0], 0.6f);
+  EXPECT_EQ(r.ks[0], 1.0f);
+  EXPECT_NEAR(r.mf_dsel, 0.3f, 1e-6f);  // d_mean: Mitsuba's sampling weight (1 - w) / w
+  EXPECT_EQ(r.qs_mask, QS_LOBE);        // the coat at 3.7 deg; the base stays Fd
+  ASSERT_GE(r.mf_table, 0);
+  ASSERT_LE(size_t(r.mf_table + PLASTIC_TABLE_RES), s.texels.size());
+  EXPECT_GT(s.texels[size_t(r.mf_table + PLASTIC_TABLE_RES - 1)], 0.9f);  // t(1) = 1 - 0.04
+  EXPECT_GT(r.mf_fdr, 0.5f);
+  EXPECT_LT(r.mf_fdr, 0.7f);
+  EXPECT_EQ(t.kd[1], 0.5f);  // Mitsuba's default base
+  EXPECT_EQ(t.ior, 1.49f);
+  EXPECT_EQ(t.mf_nonlinear, 1);
+  EXPECT_EQ(t.qs_mask, QS_LOBE);  // forced; by the criterion 0.4 would be Fd
+  EXPECT_NE(t.mf_table, r.mf_table);
+  EXPECT_EQ(sm.spec_kind, SPEC_MIRROR);
+  EXPECT_EQ(sm.km[0], 1.0f);
+  EXPECT_EQ(sm.mf_table, -1);
+  EXPECT_NEAR(sm.mf_fdr, 0.5956f, 2e-3f);  // the Egan-Hilgeman fit at 1 / 1.49
+  EXPECT_TRUE(s.features & FEAT_MICROFACET);
+}
+
+TEST(SceneMaterials, PlasticErrorsNameThePlace) {
+  struct Bad { const char* mat; const char* where; const char* says; };
+  const Bad cases[] = {
+      {R"({"plastic": {}, "diffuse": [0.5, 0.5, 0.5]})", "/materials/c/plastic", "on its own"},
+      {R"({"plastic": {"alpha_u": 0.1, "alpha_v": 0.2}})", "/materials/c/plastic", "alpha_u"},
+      {R"({"plastic": {"ior": 1.0}})", "/materials/c/plastic/ior", "exceed 1"},
+      {R"({"plastic": {"diffuse": [2, 0, 0]}})", "/materials/c/plastic/diffuse", ""},
+      {R"({"plastic": {}, "split": {"coat": "Fd"}})", "/materials/c/split/coat", "smooth"},
+      {R"({"plastic": {"alpha": 0.2}, "split": {"diffuse": "Fs"}})", "/materials/c/split", "diffuse"},
+      {R"({"plastic": {}, "conductor": {"f0": [1, 1, 1]}})", "/materials/c/conductor", "on its own"},
+  };
+  for (const Bad& b : cases) {
+    const std::string text =
+        scene_text(std::string(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}, "c": )") + b.mat + "}", std::string("[") + kLight + "]");
+    try {
+      load_text(text);
+      ADD_FAILURE() << b.mat << " loaded";
+    } catch (const SceneError& e) {
+      EXPECT_EQ(e.json_path(), b.where) << b.mat << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(b.says), std::string::npos) << e.what();
+    }
+  }
+}
+
+TEST(SceneMaterials, ConductorErrorsNameThePlace) {
+  struct Bad { const char* mat; const char* where; const char* says; };
+  const Bad cases[] = {
+      {R"({"conductor": {"f0": [1, 1, 1]}, "diffuse": [0.5, 0.5, 0.5]})", "/materials/c/conductor", "on its own"},
+      {R"({"conductor": {"f0": [1, 1, 1], "eta": [1, 1, 1], "k": [1, 1, 1]}})", "/materials/c/conductor", "either"},
+      {R"({"conductor": {"eta": [1, 1, 1]}})", "/materials/c/conductor", "go together"},
+      {R"({"conductor": {"f0": [1, 1, 1], "alpha": 0.1, "alpha_u": 0.1}})", "/materials/c/conductor/alpha", "not both"},
+      {R"({"conductor": {"f0": [1, 1, 1], "alpha_u": 0.1}})", "/materials/c/conductor/alpha_u", "go together"},
+      {R"({"conductor": {"f0": [1, 1, 1], "alpha_u": 0.1, "alpha_v": 0}})", "/materials/c/conductor/alpha_u", "smooth"},
+      {R"({"conductor": {"f0": [1, 1, 1], "alpha": 1.5}})", "/materials/c/conductor/alpha", ""},
+      {R"({"conductor": {"f0": [1.2, 1, 1]}})", "/materials/c/conductor/f0", ""},
+      {R"({"conductor": {"f0": [1, 1, 1]}, "split": {"conductor": "Fs"}})", "/materials/c/split/conductor", "smooth"},
+      {R"({"conductor": {"f0": [1, 1, 1], "alpha": 0.1}, "split": {"lobe": "Fs"}})", "/materials/c/split", "lobe"},
+      {R"({"conductor": {"f0": [1, 1, 1], "roughness": 0.1}})", "/materials/c/conductor", "roughness"},
+  };
+  for (const Bad& b : cases) {
+    const std::string text =
+        scene_text(std::string(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}, "c": )") + b.mat + "}", std::string("[") + kLight + "]");
+    try {
+      load_text(text);
+      ADD_FAILURE() << b.mat << " loaded";
+    } catch (const SceneError& e) {
+      EXPECT_EQ(e.json_path(), b.where) << b.mat << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(b.says), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(SceneMaterials, ImageTextureIsDecodedFromSrgb) {
   const fs::path dir = fs::temp_directory_path() / ("quasar_tex_" + std::to_string(::getpid()));
   fs::create_directories(dir);

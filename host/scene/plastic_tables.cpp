@@ -1,0 +1,47 @@
+// plastic_tables.cpp: the coat tables of plastic materials (plastic_tables.h).
+#include "scene/plastic_tables.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "kernels/shared/fresnel.h"
+#include "kernels/shared/microfacet.h"
+
+namespace quasar {
+
+double fresnel_diffuse_reflectance_fit(double eta) {
+  if (eta < 1.0) return -1.4399 * eta * eta + 0.7099 * eta + 0.6681 + 0.0636 / eta;
+  const double x = 1.0 / eta;
+  return 0.919317 + x * (-3.4793 + x * (6.75335 + x * (-7.80989 + x * (4.98554 + x * -1.36881))));
+}
+
+double rough_reflectance(double alpha, double eta, double mu, int n) {
+  const float a = std::max((float)alpha, GGX_ALPHA_MIN);
+  const float c = (float)mu;
+  const vec3 wi = v3(std::sqrt(std::max(0.0f, (1.0f - c) * (1.0f + c))), 0.0f, c);
+  // fresnel_dielectric takes the indices of both sides: 1 on wi's, eta beyond
+  // (eta < 1: wi inside a coat of index 1 / eta, with total internal reflection).
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      vec3 m = ggx_sample_visible(wi, a, a, (i + 0.5f) / n, (j + 0.5f) / n);
+      vec3 wo = reflect_about(wi, m);
+      if (!(wo.z > 0.0f)) continue;
+      float ct;
+      double F = fresnel_dielectric(vdot(wi, m), 1.0f, (float)eta, &ct);
+      sum += F * ggx_g1(wo, m, a, a);
+    }
+  return sum / (double(n) * n);
+}
+
+void rough_plastic_tables(double alpha, double eta, float t[PLASTIC_TABLE_RES], float* fdr_int) {
+  double internal = 0.0;
+  for (int i = 0; i < PLASTIC_TABLE_RES; ++i) {
+    const double mu = std::max(1e-6, double(i) / (PLASTIC_TABLE_RES - 1));
+    t[i] = float(1.0 - rough_reflectance(alpha, eta, mu, 128));
+    internal += rough_reflectance(alpha, 1.0 / eta, mu, 128) * mu;
+  }
+  *fdr_int = float(2.0 * internal / PLASTIC_TABLE_RES);
+}
+
+}  // namespace quasar
