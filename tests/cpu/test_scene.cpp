@@ -350,7 +350,8 @@ TEST(SceneMaterials, Plastic) {
   EXPECT_EQ(sm.spec_kind, SPEC_MIRROR);
   EXPECT_EQ(sm.km[0], 1.0f);
   EXPECT_EQ(sm.mf_table, -1);
-  EXPECT_NEAR(sm.mf_fdr, 0.5956f, 2e-3f);  // the Egan-Hilgeman fit at 1 / 1.49
+  // The Egan-Hilgeman fit at x = 1 / 1.49: -1.4399 x^2 + 0.7099 x + 0.6681 + 0.0636 / x.
+  EXPECT_NEAR(sm.mf_fdr, 0.590731f, 2e-6f);
   EXPECT_TRUE(s.features & FEAT_MICROFACET);
 }
 
@@ -358,11 +359,11 @@ TEST(SceneMaterials, PlasticErrorsNameThePlace) {
   struct Bad { const char* mat; const char* where; const char* says; };
   const Bad cases[] = {
       {R"({"plastic": {}, "diffuse": [0.5, 0.5, 0.5]})", "/materials/c/plastic", "on its own"},
-      {R"({"plastic": {"alpha_u": 0.1, "alpha_v": 0.2}})", "/materials/c/plastic", "alpha_u"},
+      {R"({"plastic": {"alpha_u": 0.1, "alpha_v": 0.2}})", "/materials/c/plastic/alpha_u", "alpha_u"},
       {R"({"plastic": {"ior": 1.0}})", "/materials/c/plastic/ior", "exceed 1"},
-      {R"({"plastic": {"diffuse": [2, 0, 0]}})", "/materials/c/plastic/diffuse", ""},
+      {R"({"plastic": {"diffuse": [2, 0, 0]}})", "/materials/c/plastic/diffuse/0", ""},
       {R"({"plastic": {}, "split": {"coat": "Fd"}})", "/materials/c/split/coat", "smooth"},
-      {R"({"plastic": {"alpha": 0.2}, "split": {"diffuse": "Fs"}})", "/materials/c/split", "diffuse"},
+      {R"({"plastic": {"alpha": 0.2}, "split": {"diffuse": "Fs"}})", "/materials/c/split/diffuse", "diffuse"},
       {R"({"plastic": {}, "conductor": {"f0": [1, 1, 1]}})", "/materials/c/conductor", "on its own"},
   };
   for (const Bad& b : cases) {
@@ -388,10 +389,10 @@ TEST(SceneMaterials, ConductorErrorsNameThePlace) {
       {R"({"conductor": {"f0": [1, 1, 1], "alpha_u": 0.1}})", "/materials/c/conductor/alpha_u", "go together"},
       {R"({"conductor": {"f0": [1, 1, 1], "alpha_u": 0.1, "alpha_v": 0}})", "/materials/c/conductor/alpha_u", "smooth"},
       {R"({"conductor": {"f0": [1, 1, 1], "alpha": 1.5}})", "/materials/c/conductor/alpha", ""},
-      {R"({"conductor": {"f0": [1.2, 1, 1]}})", "/materials/c/conductor/f0", ""},
+      {R"({"conductor": {"f0": [1.2, 1, 1]}})", "/materials/c/conductor/f0/0", ""},
       {R"({"conductor": {"f0": [1, 1, 1]}, "split": {"conductor": "Fs"}})", "/materials/c/split/conductor", "smooth"},
-      {R"({"conductor": {"f0": [1, 1, 1], "alpha": 0.1}, "split": {"lobe": "Fs"}})", "/materials/c/split", "lobe"},
-      {R"({"conductor": {"f0": [1, 1, 1], "roughness": 0.1}})", "/materials/c/conductor", "roughness"},
+      {R"({"conductor": {"f0": [1, 1, 1], "alpha": 0.1}, "split": {"lobe": "Fs"}})", "/materials/c/split/lobe", "lobe"},
+      {R"({"conductor": {"f0": [1, 1, 1], "roughness": 0.1}})", "/materials/c/conductor/roughness", "roughness"},
   };
   for (const Bad& b : cases) {
     const std::string text =
