@@ -9,7 +9,9 @@
  *                     f = ks (n+2)/(2 pi) cos^n(alpha),  cos(alpha) = wi . r,
  *                 sampled exactly: pdf = (n+1)/(2 pi) cos^n(alpha) around r;
  *                 or, for a microfacet material (mf_kind != MF_NONE), a GGX
- *                 conductor of albedo ks (see "Microfacet conductor" below);
+ *                 conductor of albedo ks or a plastic's rough coat (see
+ *                 "Microfacet conductor" and "Plastic" below; a plastic's
+ *                 diffuse part is its base under the coat);
  *   PART_SPEC     purely specular: a mirror (albedo km, times the conductor's
  *                 Fresnel for a smooth conductor) or a smooth dielectric
  *                 (exact unpolarised Fresnel, index ior inside, 1 outside).
@@ -59,7 +61,8 @@ typedef struct {
   int spec_kind; /* SPEC_NONE / SPEC_MIRROR / SPEC_DIELECTRIC from types.h */
   float ior;
   int mf_kind;   /* MF_NONE: the lobe is Phong; MF_CONDUCTOR(_F0): the lobe is a GGX
-                    conductor of albedo ks, or the mirror (km) has the conductor's Fresnel */
+                    conductor of albedo ks, or the mirror (km) has the conductor's Fresnel;
+                    MF_PLASTIC: see "Plastic" below */
   float ax, ay;  /* GGX roughness along the frame's t and b (microfacet.h) */
   vec3 eta, k;   /* conductor: complex index eta + i k, or f0 in eta (MF_CONDUCTOR_F0) */
   /* MF_PLASTIC (see "Plastic" below): the coat's index is ior */
@@ -114,7 +117,7 @@ QFN float bsdf_part_albedo(const Bsdf* b, int part) {
  * a rough one 1 - (the coat's directional albedo), tabulated at
  * PLASTIC_TABLE_RES cosines and interpolated linearly as Mitsuba does; Fdr
  * the coat's internal diffuse reflectance. The host computes both
- * (host/scene/materials.cpp, plastic_tables). The base is truly diffuse (Fd).
+ * (host/scene/plastic_tables.cpp). The base is truly diffuse (Fd).
  *
  * Part selection keeps Mitsuba's ratio of the two components' sampling
  * probabilities, (1 - t) w : t (1 - w), w = s_mean / (d_mean + s_mean): the
