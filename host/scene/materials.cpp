@@ -1,6 +1,9 @@
 // materials.cpp: the "materials" block (materials.h, docs/scene-format.md).
 #include "scene/materials.h"
 
+#include "scene/plastic_tables.h"
+
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <stdexcept>
@@ -90,25 +93,139 @@ Material blank_material() {
   m.tex_kind = TEX_CONST;
   m.tex_index = -1;
   m.two_sided = 1;
+  m.mf_kind = MF_NONE;
+  m.mf_table = -1;
   return m;
 }
 
 }  // namespace
 
+// GGX roughness: "alpha": a, or "alpha_u" and "alpha_v" (each in [0, 1]; both
+// 0, or both positive). Absent: 0 (smooth).
+void parse_alpha(const JNode& c, Material& m) {
+  if (c.has("alpha") && (c.has("alpha_u") || c.has("alpha_v")))
+    c.at("alpha").fail("give either \"alpha\" or \"alpha_u\" and \"alpha_v\", not both");
+  if (c.has("alpha_u") != c.has("alpha_v"))
+    c.at(c.has("alpha_u") ? "alpha_u" : "alpha_v").fail("\"alpha_u\" and \"alpha_v\" go together");
+  if (c.has("alpha")) {
+    m.alpha_u = m.alpha_v = float(c.at("alpha").number(0.0, 1.0));
+  } else if (c.has("alpha_u")) {
+    m.alpha_u = float(c.at("alpha_u").number(0.0, 1.0));
+    m.alpha_v = float(c.at("alpha_v").number(0.0, 1.0));
+    if ((m.alpha_u == 0.0f) != (m.alpha_v == 0.0f))
+      c.at("alpha_u").fail("a surface is smooth (both alphas 0) or rough (both > 0)");
+  }
+}
+
+// The class of a GGX lobe part from the material's "split" (key `part`):
+// "auto" (the global criterion on ggx_half_angle_deg), "Fd" or "Fs".
+bool ggx_lobe_is_fs(const JNode& j, const char* part, const Material& m, double max_lobe_angle_deg) {
+  std::string cls = "auto";
+  if (j.has("split")) {
+    JNode s = j.at("split");
+    s.allow_keys({part});
+    if (s.has(part)) {
+      JNode sp = s.at(part);
+      cls = sp.string();
+      if (cls != "auto" && cls != "Fd" && cls != "Fs") sp.fail("expected \"auto\", \"Fd\" or \"Fs\", got \"" + cls + "\"");
+      if (m.alpha_u == 0.0f) sp.fail("a smooth (alpha 0) surface is purely specular and takes no split");
+    }
+  }
+  return cls == "Fs" || (cls == "auto" && ggx_half_angle_deg(std::max(m.alpha_u, m.alpha_v)) < max_lobe_angle_deg);
+}
+
+// "conductor": {"f0": c} or {"eta": [..], "k": [..]}, "specular", roughness.
+Material parse_conductor(const JNode& j, double max_lobe_angle_deg, Material m) {
+  JNode c = j.at("conductor");
+  if (j.has("diffuse") || j.has("lobe") || j.has("mirror") || j.has("dielectric") || j.has("plastic"))
+    c.fail("a conductor is a material on its own: no \"diffuse\", \"lobe\", \"mirror\" or \"dielectric\" beside it");
+  c.allow_keys({"f0", "eta", "k", "specular", "alpha", "alpha_u", "alpha_v"});
+  if (c.has("f0") == (c.has("eta") || c.has("k")))
+    c.fail("expected either \"f0\" or \"eta\" and \"k\"");
+  if (c.has("f0")) {
+    m.mf_kind = MF_CONDUCTOR_F0;
+    set3(m.mf_eta, c.at("f0").color());
+  } else {
+    if (c.has("eta") != c.has("k")) c.fail("\"eta\" and \"k\" go together");
+    m.mf_kind = MF_CONDUCTOR;
+    set3(m.mf_eta, c.at("eta").vec(0.0, 100.0));
+    set3(m.mf_k, c.at("k").vec(0.0, 100.0));
+  }
+  vec3 spec = c.has("specular") ? c.at("specular").color() : v3s(1.0f);
+  parse_alpha(c, m);
+  const bool fs = ggx_lobe_is_fs(j, "conductor", m, max_lobe_angle_deg);  // also checks "split"
+  if (m.alpha_u == 0.0f) {
+    m.spec_kind = SPEC_MIRROR;  // a smooth conductor: the mirror with the conductor's Fresnel
+    set3(m.km, spec);
+  } else {
+    set3(m.ks, spec);  // the lobe part is the GGX conductor
+    if (fs) m.qs_mask |= QS_LOBE;
+  }
+  return m;
+}
+
+// "plastic": {"diffuse": ..., "ior": n, "alpha": a, "nonlinear": b}: Mitsuba's
+// plastic (alpha 0) or roughplastic, with the coat's tables (plastic_tables.h).
+Material parse_plastic(const JNode& j, double max_lobe_angle_deg, Material m, Scene& scene,
+                       const SceneLimits& limits) {
+  JNode p = j.at("plastic");
+  if (j.has("diffuse") || j.has("lobe") || j.has("mirror") || j.has("dielectric"))
+    p.fail("a plastic is a material on its own: its base is the plastic's \"diffuse\"; no \"diffuse\", \"lobe\", "
+           "\"mirror\" or \"dielectric\" beside it");
+  p.allow_keys({"diffuse", "ior", "alpha", "nonlinear"});
+  if (p.has("diffuse")) {
+    parse_diffuse(p.at("diffuse"), m, scene, limits);
+  } else {
+    set3(m.kd, v3s(0.5f));  // Mitsuba's default diffuse_reflectance
+    set3(m.kd2, v3s(0.5f));
+  }
+  double eta = 1.49;  // Mitsuba's polypropylene; the importer passes int_ior / ext_ior
+  if (p.has("ior")) {
+    JNode ior = p.at("ior");
+    eta = ior.number(1.0, 10.0);
+    if (!(eta > 1.0)) ior.fail("ior must exceed 1");
+  }
+  m.mf_kind = MF_PLASTIC;
+  m.ior = float(eta);
+  m.mf_nonlinear = p.boolean_or("nonlinear", false) ? 1 : 0;
+  m.alpha_u = m.alpha_v = float(p.number_or("alpha", 0.0, 0.0, 1.0));
+  // Mitsuba's specular_sampling_weight w = s_mean / (d_mean + s_mean), s_mean = 1:
+  // the diffuse part's selection factor is (1 - w) / w = d_mean.
+  vec3 dm = m.tex_kind == TEX_CHECKER ? vscale(vadd(v3a(m.kd), v3a(m.kd2)), 0.5f) : v3a(m.kd);
+  m.mf_dsel = (dm.x + dm.y + dm.z) / 3.0f;
+  const bool fs = ggx_lobe_is_fs(j, "coat", m, max_lobe_angle_deg);  // also checks "split"
+  if (m.alpha_u == 0.0f) {
+    m.spec_kind = SPEC_MIRROR;  // the smooth coat: the mirror with the dielectric's Fresnel
+    set3(m.km, v3s(1.0f));
+    m.mf_table = -1;
+    m.mf_fdr = float(fresnel_diffuse_reflectance_fit(1.0 / eta));
+  } else {
+    set3(m.ks, v3s(1.0f));  // the rough coat is the lobe part
+    float t[PLASTIC_TABLE_RES];
+    rough_plastic_tables(m.alpha_u, eta, t, &m.mf_fdr);
+    m.mf_table = int(scene.texels.size());
+    scene.texels.insert(scene.texels.end(), t, t + PLASTIC_TABLE_RES);
+    if (fs) m.qs_mask |= QS_LOBE;
+  }
+  return m;
+}
+
 Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene, const SceneLimits& limits) {
-  j.allow_keys({"diffuse", "lobe", "mirror", "dielectric", "index_matched", "two_sided", "split"});
+  j.allow_keys({"diffuse", "lobe", "mirror", "dielectric", "conductor", "plastic", "index_matched", "two_sided", "split"});
   Material m = blank_material();
   m.two_sided = j.boolean_or("two_sided", true) ? 1 : 0;
 
   const bool has_d = j.has("diffuse"), has_l = j.has("lobe"), has_m = j.has("mirror");
   if (j.boolean_or("index_matched", false)) {
     // The boundary of a medium that light crosses unchanged (a null interface).
-    if (has_d || has_l || has_m || j.has("dielectric") || j.has("split"))
+    if (has_d || has_l || has_m || j.has("dielectric") || j.has("conductor") || j.has("plastic") || j.has("split"))
       j.at("index_matched").fail("an index-matched boundary is a material on its own: no \"diffuse\", \"lobe\", "
                                  "\"mirror\", \"dielectric\" or \"split\" beside it");
     m.spec_kind = SPEC_NULL;
     return m;
   }
+  if (j.has("conductor")) return parse_conductor(j, max_lobe_angle_deg, m);
+  if (j.has("plastic")) return parse_plastic(j, max_lobe_angle_deg, m, scene, limits);
   if (j.has("dielectric")) {
     JNode d = j.at("dielectric");
     if (has_d || has_l || has_m || j.has("split"))
@@ -170,6 +287,20 @@ Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene,
 }
 
 }  // namespace
+
+double ggx_half_angle_deg(double alpha) {
+  // At normal incidence f cos = F D(h) G / 4 with h at half the angle of wi:
+  // with F and G taken as constant near the peak, f cos halves where
+  // D(h) = D(0) / 2, i.e. cos^2 (alpha^2 + tan^2) = sqrt(2) alpha^2, so
+  // sin^2(theta_h) = (sqrt(2) - 1) alpha^2 / (1 - alpha^2); the lobe's
+  // half-width is theta = 2 theta_h (about 1.287 alpha rad for small alpha),
+  // 90 degrees where that passes the horizon (alpha >= 0.74).
+  const double a2 = alpha * alpha;
+  if (a2 >= 1.0) return 90.0;
+  const double s2 = (std::sqrt(2.0) - 1.0) * a2 / (1.0 - a2);
+  if (s2 >= 0.5) return 90.0;
+  return 2.0 * std::asin(std::sqrt(s2)) * 180.0 / M_PI;
+}
 
 double lobe_half_angle_deg(double exponent) {
   return std::acos(std::pow(2.0, -1.0 / exponent)) * 180.0 / M_PI;

@@ -18,7 +18,8 @@
 #define FEAT_QS (1u << 7)    /* some material has a quasi-specular part */
 #define FEAT_MEDIA (1u << 8) /* some object holds a participating medium */
 #define FEAT_SENSORS (1u << 9) /* some mesh is a sensor: each photon record carries its triangle */
-#define FEAT_ALL 0x3ffu
+#define FEAT_MICROFACET (1u << 10) /* some material has a GGX lobe or a conductor's Fresnel */
+#define FEAT_ALL 0x7ffu
 
 #ifndef QUASAR_FEATURES
 #define QUASAR_FEATURES FEAT_ALL
@@ -34,5 +35,6 @@
 #define QF_QS ((QUASAR_FEATURES & FEAT_QS) != 0)
 #define QF_MEDIA ((QUASAR_FEATURES & FEAT_MEDIA) != 0)
 #define QF_SENSORS ((QUASAR_FEATURES & FEAT_SENSORS) != 0)
+#define QF_MICROFACET ((QUASAR_FEATURES & FEAT_MICROFACET) != 0)
 
 #endif
