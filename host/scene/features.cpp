@@ -16,6 +16,8 @@ uint32_t scene_features(const std::vector<Material>& materials, const std::vecto
   for (const Light& l : lights) {
     if (l.kind == LIGHT_POINT) f |= FEAT_POINT_LIGHT;
     if (l.kind == LIGHT_DIRECTIONAL) f |= FEAT_DIRECTIONAL_LIGHT;
+    if (l.kind == LIGHT_SPOT) f |= FEAT_SPOT_LIGHT;
+    if (l.kind == LIGHT_ENVIRONMENT) f |= FEAT_ENVIRONMENT_LIGHT;
   }
   return f;
 }
@@ -26,7 +28,8 @@ std::string feature_names(uint32_t mask) {
       {FEAT_LOBE, "lobe"},                {FEAT_MIRROR, "mirror"},
       {FEAT_DIELECTRIC, "dielectric"},    {FEAT_POINT_LIGHT, "point"},
       {FEAT_DIRECTIONAL_LIGHT, "directional"}, {FEAT_QS, "qs"},
-      {FEAT_MEDIA, "media"},
+      {FEAT_MEDIA, "media"},              {FEAT_SPOT_LIGHT, "spot"},
+      {FEAT_ENVIRONMENT_LIGHT, "environment"},
   };
   std::string s;
   for (const auto& n : kNames) {

@@ -1,8 +1,10 @@
 // lights.cpp: lights and their selection (lights.h).
 #include "scene/lights.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <stdexcept>
 
 #include "scene/shapes.h"
 
@@ -32,6 +34,43 @@ vec3 emission_value(const JNode& n) {
 }
 
 }  // namespace
+
+std::string make_spot_light(vec3 position, vec3 direction, vec3 intensity, double cutoff_deg, double beam_deg,
+                            Light* out) {
+  if (!(vlen(direction) > 0.0f) || !std::isfinite(vlen(direction))) return "direction must be finite and not zero";
+  const bool non_negative = intensity.x >= 0.0f && intensity.y >= 0.0f && intensity.z >= 0.0f;
+  if (!non_negative || !(vmaxc(intensity) > 0.0f) || !std::isfinite(vmaxc(intensity)))
+    return "intensity must be finite, >= 0 and not black";
+  if (!(cutoff_deg > 0.0 && cutoff_deg <= 90.0)) return "cutoff_angle " + fmt_num(cutoff_deg) + " outside (0, 90] degrees";
+  if (!(beam_deg >= 0.0 && beam_deg <= cutoff_deg))
+    return "beam_width " + fmt_num(beam_deg) + " outside [0, cutoff_angle = " + fmt_num(cutoff_deg) + "] degrees";
+  const double c = cutoff_deg * M_PI / 180.0, b = beam_deg * M_PI / 180.0;
+  Light l = blank_light(LIGHT_SPOT);
+  set3(l.pos, position);
+  set3(l.dir, vnormalize(direction));
+  set3(l.value, intensity);
+  l.cutoff = float(c);
+  l.cos_cutoff = float(std::cos(c));
+  l.inv_transition = c - b > 1e-30 ? float(std::min(1.0 / (c - b), 1e30)) : 1e30f;
+  l.power = float(spot_falloff_integral(c, b) * vlum(intensity));
+  *out = l;
+  return "";
+}
+
+double spot_falloff_integral(double cutoff, double beam) {
+  // 2 pi [ int_0^b sin + int_b^c (c - t) / (c - b) sin t dt ]; the second
+  // integral is cos b - (sin c - sin b) / (c - b), so the sum is
+  // 1 - (sin c - sin b) / (c - b), which tends to 1 - cos c as b -> c.
+  const double w = cutoff - beam;
+  if (w < 1e-6) return 2.0 * M_PI * (1.0 - std::cos(cutoff) - 0.5 * w * std::sin(cutoff));
+  return 2.0 * M_PI * (1.0 - (std::sin(cutoff) - std::sin(beam)) / w);
+}
+
+Light environment_light(vec3 radiance) {
+  Light l = blank_light(LIGHT_ENVIRONMENT);
+  set3(l.value, radiance);
+  return l;  // power: finish_lights, once the bounds are known
+}
 
 int add_area_light(Scene& scene, const TriMesh& mesh, const std::vector<uint32_t>& tris, vec3 radiance,
                    int flags) {
@@ -72,10 +111,47 @@ int add_area_light(Scene& scene, const TriMesh& mesh, const std::vector<uint32_t
 
 void parse_lights(const JNode& lights, Scene& scene) {
   size_t n = lights.array(0, 1u << 16);
+  bool have_environment = false;
+  Light environment;
   for (size_t i = 0; i < n; ++i) {
     JNode j = lights[i];
     std::string type = j.at("type").string();
-    if (type == "point") {
+    if (type == "spot") {
+      j.allow_keys({"type", "position", "direction", "look_at", "intensity", "cutoff_angle", "beam_width"});
+      vec3 pos = j.at("position").vec(-1e15, 1e15);
+      vec3 dir;
+      if (j.has("direction") == j.has("look_at")) j.fail("a spot light needs exactly one of \"direction\" and \"look_at\"");
+      if (j.has("direction")) {
+        dir = j.at("direction").vec();
+        if (!(vlen(dir) > 0.0f)) j.at("direction").fail("direction must not be zero");
+      } else {
+        dir = vsub(j.at("look_at").vec(-1e15, 1e15), pos);
+        if (!(vlen(dir) > 0.0f)) j.at("look_at").fail("look_at equals position");
+      }
+      vec3 intensity = emission_value(j.at("intensity"));
+      double cutoff = 20.0;
+      if (j.has("cutoff_angle")) {
+        cutoff = j.at("cutoff_angle").number(-1e30, 1e30);
+        if (!(cutoff > 0.0 && cutoff <= 90.0))
+          j.at("cutoff_angle").fail("cutoff_angle " + fmt_num(cutoff) + " outside (0, 90] degrees");
+      }
+      double beam = 0.75 * cutoff;
+      if (j.has("beam_width")) {
+        beam = j.at("beam_width").number(-1e30, 1e30);
+        if (!(beam >= 0.0 && beam <= cutoff))
+          j.at("beam_width").fail("beam_width " + fmt_num(beam) + " outside [0, cutoff_angle = " + fmt_num(cutoff) +
+                                  "] degrees");
+      }
+      Light l;
+      std::string problem = make_spot_light(pos, dir, intensity, cutoff, beam, &l);
+      if (!problem.empty()) j.fail(problem);
+      scene.lights.push_back(l);
+    } else if (type == "environment") {
+      j.allow_keys({"type", "radiance"});
+      if (have_environment) j.fail("a second environment light: a scene has at most one");
+      have_environment = true;
+      environment = environment_light(emission_value(j.at("radiance")));
+    } else if (type == "point") {
       j.allow_keys({"type", "position", "intensity"});
       Light l = blank_light(LIGHT_POINT);
       set3(l.pos, j.at("position").vec(-1e15, 1e15));
@@ -93,9 +169,12 @@ void parse_lights(const JNode& lights, Scene& scene) {
       set3(l.value, emission_value(j.at("irradiance")));
       scene.lights.push_back(l);  // power: finish_lights, once the bounds are known
     } else {
-      j.at("type").fail("unknown light type \"" + type + "\" (expected point or directional; emitting objects make area lights)");
+      j.at("type").fail("unknown light type \"" + type +
+                        "\" (expected point, spot, directional or environment; emitting objects make area lights)");
     }
   }
+  // The kernels find the environment as the last light (lights.h).
+  if (have_environment) scene.lights.push_back(environment);
 }
 
 void finish_lights(Scene& scene) {
@@ -105,8 +184,13 @@ void finish_lights(Scene& scene) {
     r2 += h * h;
   }
   double total = 0.0;
-  for (Light& l : scene.lights) {
+  for (size_t i = 0; i < scene.lights.size(); ++i) {
+    Light& l = scene.lights[i];
     if (l.kind == LIGHT_DIRECTIONAL) l.power = float(M_PI * r2 * vlum(v3a(l.value)));
+    // Into the bounding sphere: irradiance pi L over its area 4 pi R^2.
+    if (l.kind == LIGHT_ENVIRONMENT) l.power = float(4.0 * M_PI * M_PI * r2 * vlum(v3a(l.value)));
+    if (l.kind == LIGHT_ENVIRONMENT && i + 1 != scene.lights.size())
+      throw std::logic_error("finish_lights: the environment light must be the last light (lights.h)");
     total += l.power;
   }
   double run = 0.0;

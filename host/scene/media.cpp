@@ -122,7 +122,7 @@ void check_lights_outside_media(const JNode& root, const Scene& scene) {
   for (size_t i = 0; i < scene.lights.size(); ++i) {
     const Light& l = scene.lights[i];
     float p[3] = {l.pos[0], l.pos[1], l.pos[2]};
-    if (l.kind == LIGHT_DIRECTIONAL) continue;
+    if (l.kind == LIGHT_DIRECTIONAL || l.kind == LIGHT_ENVIRONMENT) continue;
     if (l.kind == LIGHT_AREA) {
       const EmitTri& e = scene.emit_tris[size_t(l.first_tri)];
       for (int a = 0; a < 3; ++a) p[a] = e.p0[a] + (e.e1[a] + e.e2[a]) / 3.0f;

@@ -404,7 +404,7 @@ void compute_bounds(Scene& scene) {
     grow(vadd(p0, v3a(e.e2)));
   }
   for (const Light& l : scene.lights)
-    if (l.kind == LIGHT_POINT) grow(v3a(l.pos));
+    if (l.kind == LIGHT_POINT || l.kind == LIGHT_SPOT) grow(v3a(l.pos));
   std::memcpy(scene.bounds_min, lo, sizeof lo);
   std::memcpy(scene.bounds_max, hi, sizeof hi);
 }

@@ -17,7 +17,9 @@
 #define FEAT_DIRECTIONAL_LIGHT (1u << 6)
 #define FEAT_QS (1u << 7)    /* some material has a quasi-specular part */
 #define FEAT_MEDIA (1u << 8) /* some object holds a participating medium */
-#define FEAT_ALL 0x1ffu
+#define FEAT_SPOT_LIGHT (1u << 9)
+#define FEAT_ENVIRONMENT_LIGHT (1u << 10)
+#define FEAT_ALL 0x7ffu
 
 #ifndef QUASAR_FEATURES
 #define QUASAR_FEATURES FEAT_ALL
@@ -32,5 +34,7 @@
 #define QF_DIRECTIONAL_LIGHT ((QUASAR_FEATURES & FEAT_DIRECTIONAL_LIGHT) != 0)
 #define QF_QS ((QUASAR_FEATURES & FEAT_QS) != 0)
 #define QF_MEDIA ((QUASAR_FEATURES & FEAT_MEDIA) != 0)
+#define QF_SPOT_LIGHT ((QUASAR_FEATURES & FEAT_SPOT_LIGHT) != 0)
+#define QF_ENVIRONMENT_LIGHT ((QUASAR_FEATURES & FEAT_ENVIRONMENT_LIGHT) != 0)
 
 #endif

@@ -15,6 +15,7 @@
   QL_SIZE(Medium) QL_FIELD(Medium, g) QL_FIELD(Medium, sigma_a) QL_FIELD(Medium, phase) QL_FIELD(Medium, sigma_t) \
   QL_SIZE(Light) QL_FIELD(Light, tri_count) QL_FIELD(Light, flags) QL_FIELD(Light, value) QL_FIELD(Light, power) \
   QL_FIELD(Light, pos) QL_FIELD(Light, area) QL_FIELD(Light, select_cdf) QL_FIELD(Light, select_pdf) \
+  QL_FIELD(Light, cos_cutoff) QL_FIELD(Light, cutoff) QL_FIELD(Light, dir) QL_FIELD(Light, inv_transition) \
   QL_SIZE(EmitTri) QL_FIELD(EmitTri, light) QL_FIELD(EmitTri, e1) QL_FIELD(EmitTri, cdf) QL_FIELD(EmitTri, e2) QL_FIELD(EmitTri, area) \
   QL_SIZE(RenderParams) QL_FIELD(RenderParams, width) QL_FIELD(RenderParams, cam_dir) QL_FIELD(RenderParams, height) \
   QL_FIELD(RenderParams, cam_right) QL_FIELD(RenderParams, seed) QL_FIELD(RenderParams, cam_up) QL_FIELD(RenderParams, pass) \

@@ -1,7 +1,13 @@
 /* lights.h: choosing a light, sampling a point on it for next-event
  * estimation, the pdf of reaching it by BSDF sampling (for MIS), and
  * emitting photons. Light selection is proportional to power (Light.power,
- * luminance-weighted; select_cdf/select_pdf filled by the host). */
+ * luminance-weighted; select_cdf/select_pdf filled by the host).
+ *
+ * Kinds (types.h): area (emitting triangles), point, directional, spot
+ * (QF_SPOT_LIGHT: a point light times Mitsuba 3's falloff; photons uniform
+ * in the cone, weighted by the falloff) and one constant environment
+ * (QF_ENVIRONMENT_LIGHT: the radiance of every escaping ray, sampled
+ * uniformly on the sphere; photons from a disc outside the scene). */
 #ifndef QUASAR_LIGHTS_H
 #define QUASAR_LIGHTS_H
 #include "scene_view.h"
@@ -39,12 +45,45 @@ QFN vec3 light_radiance(QG const Light* l, vec3 ng, vec3 wo) {
   return v3s(0.0f);
 }
 
+/* The spot falloff of Mitsuba 3's `spot` emitter (src/emitters/spot.cpp):
+ * 1 within the beam width, falling linearly in the angle theta from the axis
+ * to 0 at the cutoff angle, 0 beyond. `w` is the unit direction from the
+ * light toward the lit point. theta from atan2 of the sine and cosine: acos
+ * near 1 loses half the digits of a narrow cone. */
+QFN float spot_falloff(QG const Light* l, vec3 w) {
+  vec3 axis = v3ga(l->dir);
+  float c = vdot(axis, w);
+  if (!(c > l->cos_cutoff)) return 0.0f;
+  float theta = atan2(vlen(vcross(axis, w)), c);
+  return clamp((l->cutoff - theta) * l->inv_transition, 0.0f, 1.0f);
+}
+
+/* 1 - cos(cutoff) without cancellation (sampling.h's cone convention). */
+QFN float spot_one_minus_cos(QG const Light* l) {
+  float h = sin(0.5f * l->cutoff);
+  return 2.0f * h * h;
+}
+
+/* The environment light (LIGHT_ENVIRONMENT), always the last light, or -1. */
+QFN int environment_index(const SceneView* s) {
+#if QF_ENVIRONMENT_LIGHT
+  int n = s->p->light_count;
+  if (n > 0 && s->lights[n - 1].kind == LIGHT_ENVIRONMENT) return n - 1;
+#endif
+  (void)s;
+  return -1;
+}
+
+/* The solid-angle pdf with which light_sample picks direction wi toward the
+ * environment: light selection times uniform on the sphere (any wi). */
+QFN float environment_pdf(const SceneView* s, int env) { return s->lights[env].select_pdf * PDF_UNIFORM_SPHERE; }
+
 typedef struct {
   vec3 wi;     /* unit direction from the shading point to the light */
   float dist;  /* distance to the sampled point (shadow ray length) */
   vec3 li;     /* incident radiance divided by the pdf (solid angle for area lights) */
   float pdf;   /* solid-angle pdf of this sample, 0 for delta lights */
-  int delta;   /* point or directional light: no BSDF strategy can hit it */
+  int delta;   /* point, spot or directional light: no BSDF strategy can hit it */
   int light;
 } LightSample;
 
@@ -77,6 +116,33 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
     ls->li = vscale(v3ga(l->value), 1.0f / sel_pdf);
     ls->pdf = 0.0f;
     ls->delta = 1;
+    return 1;
+  }
+#endif
+#if QF_SPOT_LIGHT
+  if (l->kind == LIGHT_SPOT) {
+    vec3 d = vsub(v3ga(l->pos), p);
+    float d2 = vlen2(d);
+    if (!(d2 > 0.0f)) return 0;
+    ls->dist = sqrt(d2);
+    ls->wi = vscale(d, 1.0f / ls->dist);
+    float fall = spot_falloff(l, vneg(ls->wi));
+    if (!(fall > 0.0f)) return 0;
+    ls->li = vscale(v3ga(l->value), fall / (d2 * sel_pdf));
+    ls->pdf = 0.0f;
+    ls->delta = 1;
+    return 1;
+  }
+#endif
+#if QF_ENVIRONMENT_LIGHT
+  if (l->kind == LIGHT_ENVIRONMENT) {
+    /* Uniform on the sphere of directions (any normal: surfaces, both sides,
+     * volume points); MIS with the BSDF or phase sampling does the rest. The
+     * shadow ray leaves the scene's bounding sphere (the point is inside it). */
+    ls->wi = sample_uniform_sphere(u1, u2);
+    ls->dist = 4.0f * s->p->scene_radius;
+    ls->pdf = sel_pdf * PDF_UNIFORM_SPHERE;
+    ls->li = vscale(v3ga(l->value), 1.0f / ls->pdf);
     return 1;
   }
 #endif
@@ -151,7 +217,7 @@ typedef struct {
   vec3 o;
   vec3 d;
   vec3 flux;
-  vec3 n; /* emitter normal at o (zero for point/directional) */
+  vec3 n; /* emitter normal at o (zero for point, spot, directional, environment) */
 } PhotonStart;
 
 QFN int light_emit_photon(const SceneView* s, float u0, float u1, float u2, float u3, float u4, PhotonStart* ps) {
@@ -181,6 +247,38 @@ QFN int light_emit_photon(const SceneView* s, float u0, float u1, float u2, floa
     ps->o = vadd(c, vadd(vscale(f.t, disc.x * R), vscale(f.b, disc.y * R)));
     ps->d = dir;
     ps->flux = vscale(value, M_PI_F * R * R / sel_pdf); /* Phi = E pi R^2 */
+    return 1;
+  }
+#endif
+#if QF_SPOT_LIGHT
+  if (l->kind == LIGHT_SPOT) {
+    /* Uniform in the cone's solid angle, each photon weighted by the falloff
+     * (as Mitsuba 3's sample_ray): flux = I f(theta) / pdf, pdf = 1 / (2 pi (1 - cos cutoff)). */
+    float om = spot_one_minus_cos(l);
+    vec3 dl = sample_uniform_cone(u1, u2, om);
+    ps->o = v3ga(l->pos);
+    ps->d = vnormalize(frame_to_world(frame_from(v3ga(l->dir)), dl));
+    float fall = spot_falloff(l, ps->d);
+    ps->flux = vscale(value, fall / (pdf_uniform_cone(om) * sel_pdf));
+    return fall > 0.0f;
+  }
+#endif
+#if QF_ENVIRONMENT_LIGHT
+  if (l->kind == LIGHT_ENVIRONMENT) {
+    /* A direction uniform on the sphere (pdf 1 / 4 pi), then a point uniform
+     * on a disc of the scene's bounding radius R perpendicular to it,
+     * upstream of the scene (pdf 1 / pi R^2): every photon the environment
+     * sends into the bounding sphere along that direction starts on it.
+     * Flux = L / (pdf_dir pdf_area) = 4 pi * pi R^2 * L, the environment's
+     * power into the sphere (irradiance pi L over its area 4 pi R^2). */
+    vec3 dir = sample_uniform_sphere(u1, u2);
+    Frame f = frame_from(dir);
+    float R = s->p->scene_radius;
+    vec3 disc = sample_concentric_disc(u3, u4);
+    vec3 c = vmadd(V3(s->p->scene_center), dir, -2.0f * R);
+    ps->o = vadd(c, vadd(vscale(f.t, disc.x * R), vscale(f.b, disc.y * R)));
+    ps->d = dir;
+    ps->flux = vscale(value, 4.0f * M_PI_F * M_PI_F * R * R / sel_pdf);
     return 1;
   }
 #endif

@@ -63,7 +63,8 @@ QFN vec3 nee_volume(const SceneView* s, vec3 x, vec3 d, int med, int use_mis, Rn
  * safety bound of path_depth.h (the caller counts it), else 0.
  *
  * The walk (path_walk.h) brings the path from event to event; here are only
- * the estimators: emission the path meets (MIS against next-event estimation
+ * the estimators: emission the path meets, an emitting surface or the
+ * environment when the path escapes (MIS against next-event estimation
  * unless every event before was purely specular), next-event estimation at
  * surface events and, in media, at volume events (MIS against the phase
  * function), and the meter's routing of what the path finds past the cap. */
@@ -91,6 +92,21 @@ QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* be
         *acc = vadd(*acc, vscale(Le, wl));
       }
     }
+#if QF_ENVIRONMENT_LIGHT
+    if (ev == WALK_ESCAPED && environment_index(s) >= 0) {
+      /* The environment, the same estimator as an emitter the path meets. */
+      int env = environment_index(s);
+      vec3 Le = vmul(w.T, v3ga(s->lights[env].value));
+      if (w.specular) {
+        vec3* acc_emit = w.cut ? &Lcut : &Lemit;
+        *acc_emit = vadd(*acc_emit, Le);
+      } else {
+        float wl = last_pdf > 0.0f ? mis_power(last_pdf, environment_pdf(s, env)) : 1.0f;
+        vec3* acc = w.cut ? &Lcut : &L;
+        *acc = vadd(*acc, vscale(Le, wl));
+      }
+    }
+#endif
     if (ev == WALK_CROSSED) continue;
     if (ev != WALK_SURFACE && ev != WALK_VOLUME) {
       safety = ev == WALK_SAFETY;

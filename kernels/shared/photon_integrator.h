@@ -5,8 +5,9 @@
  * which part of the BSDF. In the standard method the quasi-specular set is
  * empty, so Fd is the whole non-specular BSDF.
  *
- * Emission reached by the camera ray is added only when every event before it
- * was purely specular; all other light from emitters arrives through E0 at a
+ * Emission reached by the camera ray (an emitting surface, or the environment
+ * when the ray escapes) is added only when every event before it was purely
+ * specular; all other light from emitters arrives through E0 at a
  * vertex (next-event estimation, without MIS, so each path is counted once).
  *
  * Media (QF_MEDIA, method.md section 5): the camera path samples free flights
@@ -198,6 +199,15 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
       Layers* dst_in = v.cut_in ? &past_cap : out;
       dst_in->v[LAYER_EMIT] = vadd(dst_in->v[LAYER_EMIT], vmul(v.T_in, v.Le));
     }
+#if QF_ENVIRONMENT_LIGHT
+    /* The environment is an emitter like the others: seen directly or
+     * through purely specular events only; after a vertex its light arrives
+     * by E0 (next-event estimation, or environment photons). */
+    if (ev == WALK_ESCAPED && first && environment_index(s) >= 0) {
+      Layers* dst_in = w.cut ? &past_cap : out;
+      dst_in->v[LAYER_EMIT] = vadd(dst_in->v[LAYER_EMIT], vmul(w.T, v3ga(s->lights[environment_index(s)].value)));
+    }
+#endif
     if (ev == WALK_CROSSED) {
       /* A medium's boundary; not a transparent sensor within a medium. */
       if (s->shade[v.sh.prim].medium >= 0) camera_plane_after(&v.sh, w.d, w.med, &has_plane, &plane_p, &plane_n);

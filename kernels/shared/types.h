@@ -132,7 +132,12 @@ typedef struct {
  * emitting radiance `value` from its front side (or both, LIGHT_TWO_SIDED).
  * LIGHT_POINT: intensity `value` (W/sr) at `pos`.
  * LIGHT_DIRECTIONAL: irradiance `value` (W/m^2) travelling along `pos`
- * (a unit vector); photons start on a disc covering the scene bounds. */
+ * (a unit vector); photons start on a disc covering the scene bounds.
+ * LIGHT_SPOT: intensity `value` (W/sr) on the axis `dir` (unit) at `pos`,
+ * times Mitsuba 3's linear falloff clamp((cutoff - theta) * inv_transition,
+ * 0, 1), zero outside the cone cos theta > cos_cutoff (lights.h).
+ * LIGHT_ENVIRONMENT: constant radiance `value` arriving from every
+ * direction (rays that leave the scene); at most one, always the last light. */
 typedef struct {
   int kind;
   int first_tri;
@@ -144,12 +149,17 @@ typedef struct {
   float area;
   float select_cdf; /* cumulative selection probability, last light = 1 */
   float select_pdf;
-  float pad[2];
+  float cos_cutoff;     /* spot: cosine of the cutoff angle */
+  float cutoff;         /* spot: cutoff angle (radians) */
+  float dir[3];         /* spot: unit axis */
+  float inv_transition; /* spot: 1 / (cutoff - beam width), 1e30 when they are equal */
 } Light;
 
 #define LIGHT_AREA 0
 #define LIGHT_POINT 1
 #define LIGHT_DIRECTIONAL 2
+#define LIGHT_SPOT 3
+#define LIGHT_ENVIRONMENT 4
 #define LIGHT_TWO_SIDED 1
 #define LIGHT_INVISIBLE 2
 
@@ -269,7 +279,7 @@ QSTATIC_ASSERT(trishade_size, sizeof(TriShade) == 80);
 QSTATIC_ASSERT(material_size, sizeof(Material) == 80);
 QSTATIC_ASSERT(texinfo_size, sizeof(TextureInfo) == 16);
 QSTATIC_ASSERT(medium_size, sizeof(Medium) == 48);
-QSTATIC_ASSERT(light_size, sizeof(Light) == 64);
+QSTATIC_ASSERT(light_size, sizeof(Light) == 80);
 QSTATIC_ASSERT(emittri_size, sizeof(EmitTri) == 48);
 QSTATIC_ASSERT(params_size, sizeof(RenderParams) == 176);
 QSTATIC_ASSERT(photon_size, sizeof(Photon) == 48);
