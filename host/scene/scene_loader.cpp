@@ -454,7 +454,7 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
 
   if (root.has("lights")) parse_lights(root.at("lights"), scene);
   if (scene.lights.empty())
-    root.fail("no light: give an object an \"emission\" or add a point or directional light to \"lights\"");
+    root.fail("no light: give an object an \"emission\" or add a point, spot, directional or environment light to \"lights\"");
 
   check_media(root, scene);
   check_lights_outside_media(root, scene);
