@@ -562,7 +562,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_ior.json", ": /materials/white/dielectric/ior: ", "out of range"},
         BadCase{"dielectric_mixed.json", ": /materials/white/dielectric: ", "on its own"},
         BadCase{"bad_shape.json", ": /objects/0/shape: ", "unknown shape \"cone\""},
-        BadCase{"bad_light_type.json", ": /lights/0/type: ", "unknown light type \"spot\""},
+        BadCase{"bad_light_type.json", ": /lights/0/type: ", "unknown light type \"laser\""},
         BadCase{"too_many_subdivisions.json", ": /objects/0/subdivisions: ", "out of range [0, 6]"},
         BadCase{"huge_resolution.json", ": /camera/resolution/0: ", "out of range [1, 16384]"},
         BadCase{"negative_radiance.json", ": /objects/1/emission/radiance/1: ", "out of range"},
