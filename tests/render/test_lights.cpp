@@ -5,8 +5,9 @@
 //   point receives irradiance pi L from the environment alone and reflects
 //   a L (no interreflection: not L a / (1 - a), which is the answer inside a
 //   closed emitting sphere). At a = 1 every pixel, object or background, is L.
-//   A box, not the icosphere: the sphere's smooth normals lose a little light
-//   below the facets (path_walk.h's wrong-side test), which a z-test sees;
+//   A box, not the icosphere: the sphere's smooth normals lose some light
+//   below the facets (path_walk.h's wrong-side test; not measured here), a
+//   bias of shading normals, not of the lights;
 // - a spot light over a Lambertian plane: L = kd / pi * I f(theta) cos / r^2;
 // - the photons of a spot (on the device) into a black sensor sphere: the
 //   flux per triangle is I times the falloff integrated over the triangle's
