@@ -408,7 +408,7 @@ void compute_bounds(Scene& scene) {
     grow(vadd(p0, v3a(e.e2)));
   }
   for (const Light& l : scene.lights)
-    if (l.kind == LIGHT_POINT) grow(v3a(l.pos));
+    if (l.kind == LIGHT_POINT || l.kind == LIGHT_SPOT) grow(v3a(l.pos));
   std::memcpy(scene.bounds_min, lo, sizeof lo);
   std::memcpy(scene.bounds_max, hi, sizeof hi);
   double r2 = 0.0;
@@ -465,7 +465,7 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
 
   if (root.has("lights")) parse_lights(root.at("lights"), scene);
   if (scene.lights.empty())
-    root.fail("no light: give an object an \"emission\" or add a point or directional light to \"lights\"");
+    root.fail("no light: give an object an \"emission\" or add a point, spot, directional or environment light to \"lights\"");
 
   check_media(root, scene);
   check_lights_outside_media(root, scene);

@@ -19,7 +19,9 @@
 #define FEAT_MEDIA (1u << 8) /* some object holds a participating medium */
 #define FEAT_SENSORS (1u << 9) /* some mesh is a sensor: each photon record carries its triangle */
 #define FEAT_MICROFACET (1u << 10) /* some material has a GGX lobe or a conductor's Fresnel */
-#define FEAT_ALL 0x7ffu
+#define FEAT_SPOT_LIGHT (1u << 11)
+#define FEAT_ENVIRONMENT_LIGHT (1u << 12)
+#define FEAT_ALL 0x1fffu
 
 #ifndef QUASAR_FEATURES
 #define QUASAR_FEATURES FEAT_ALL
@@ -36,5 +38,7 @@
 #define QF_MEDIA ((QUASAR_FEATURES & FEAT_MEDIA) != 0)
 #define QF_SENSORS ((QUASAR_FEATURES & FEAT_SENSORS) != 0)
 #define QF_MICROFACET ((QUASAR_FEATURES & FEAT_MICROFACET) != 0)
+#define QF_SPOT_LIGHT ((QUASAR_FEATURES & FEAT_SPOT_LIGHT) != 0)
+#define QF_ENVIRONMENT_LIGHT ((QUASAR_FEATURES & FEAT_ENVIRONMENT_LIGHT) != 0)
 
 #endif
