@@ -27,4 +27,5 @@ Subcommand register_compare(CLI::App& app);
 // and "inf" parses as a number.
 CLI::Validator finite_range(double lo, double hi);
 Subcommand register_aov(CLI::App& app);
+Subcommand register_import(CLI::App& app);  // cmd_import.cpp: Mitsuba XML to scene JSON
 }  // namespace quasar

@@ -41,7 +41,7 @@ CLI::Validator finite_range(double lo, double hi) {
 }
 
 static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& method, std::string& variant) {
-  sub->add_option("scene", o.scene, "scene file (JSON, docs/scene-format.md)")->required();
+  sub->add_option("scene", o.scene, "scene file (JSON, docs/scene-format.md; or Mitsuba 3 XML, .xml)")->required();
   sub->add_option("--method", method, "pt (path tracing, the reference) | standard (photon maps, BDD) | qs (quasi-specular)")
       ->check(CLI::IsMember({"pt", "standard", "qs"}));
   sub->add_option("--bdd", o.bdd, "backward diffuse depth N (0..8)")->check(CLI::Range(0, 8));
@@ -117,6 +117,7 @@ int cli_main(int argc, char** argv) {
 
   Subcommand compare = register_compare(app);
   Subcommand aov = register_aov(app);
+  Subcommand import = register_import(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -134,6 +135,7 @@ int cli_main(int argc, char** argv) {
     if (*check) return cmd_check_devices(cd_scene, cd_spp, cd_verbose, cd_device);
     if (compare.app && *compare.app) return compare.run();
     if (aov.app && *aov.app) return aov.run();
+    if (import.app && *import.app) return import.run();
   } catch (const RankStopped&) {
     return 1;  // rank 0 has reported the error (render_job.h)
   } catch (const SceneError& e) {

@@ -15,6 +15,7 @@
 
 #include "io/files.h"
 #include "kernels/shared/path_depth.h"
+#include "scene/import_mitsuba.h"
 #include "scene/lights.h"
 #include "scene/materials.h"
 #include "scene/media.h"
@@ -487,6 +488,7 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
 }
 
 Scene load_scene(const std::string& path, const SceneLimits& limits) {
+  if (is_mitsuba_path(path)) return load_mitsuba_scene(path, limits);
   const std::string problem = input_file_problem(path);
   if (!problem.empty()) throw SceneError(path, "", "the scene " + problem);
   std::ifstream in(path, std::ios::binary);
