@@ -1,4 +1,4 @@
-# libFuzzer targets for the scene loader and the mesh readers (tests/fuzz/,
+# libFuzzer targets for the scene loader, the Mitsuba importer and the mesh readers (tests/fuzz/,
 # docs/production.md). Included from CMakeLists.txt; does nothing unless
 # QUASAR_FUZZ=ON, which needs clang (scripts/fuzz.sh configures build-fuzz):
 #   CC=clang-15 CXX=clang++-15 cmake -S . -B build-fuzz -DQUASAR_FUZZ=ON
@@ -24,10 +24,10 @@ add_library(quasar_scene_fuzz STATIC ${QUASAR_SCENE_SOURCES} ${TINYOBJ_IMPL})
 target_include_directories(quasar_scene_fuzz PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/host)
 target_compile_options(quasar_scene_fuzz PUBLIC ${QUASAR_FUZZ_FLAGS} -fsanitize=fuzzer-no-link)
 target_link_options(quasar_scene_fuzz PUBLIC -fsanitize=${QUASAR_FUZZ_SANITIZERS})
-target_link_libraries(quasar_scene_fuzz PUBLIC nlohmann_json::nlohmann_json assimp::assimp OpenImageIO::OpenImageIO)
+target_link_libraries(quasar_scene_fuzz PUBLIC nlohmann_json::nlohmann_json assimp::assimp pugixml::pugixml OpenImageIO::OpenImageIO)
 
 set(QUASAR_FUZZ_CORPUS ${CMAKE_SOURCE_DIR}/tests/fuzz/corpus)
-foreach(target scene obj ply)
+foreach(target scene obj ply mitsuba)
   add_executable(fuzz_${target} ${CMAKE_SOURCE_DIR}/tests/fuzz/fuzz_${target}.cpp)
   target_link_libraries(fuzz_${target} PRIVATE quasar_scene_fuzz)
   target_compile_definitions(fuzz_${target} PRIVATE QUASAR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")

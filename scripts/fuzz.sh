@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Builds the libFuzzer targets in build-fuzz (clang, QUASAR_FUZZ=ON) and runs
 # each for SECONDS (docs/production.md).
-#   scripts/fuzz.sh [SECONDS] [TARGET...]      TARGET: scene obj ply (default all)
+#   scripts/fuzz.sh [SECONDS] [TARGET...]      TARGET: scene obj ply mitsuba (default all)
 # Seeds come from tests/fuzz/corpus/<target> and tests/data/fuzz_regressions;
 # inputs the fuzzer finds go to build-fuzz/corpus/<target> (not the source
 # tree), crashes to build-fuzz/artifacts/<target>/, the log to
@@ -12,7 +12,7 @@ cd "$(dirname "$0")/.."
 SECONDS_EACH=${1:-300}
 shift || true
 TARGETS=("$@")
-[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(scene obj ply)
+[ ${#TARGETS[@]} -eq 0 ] && TARGETS=(scene obj ply mitsuba)
 CLANG=${CLANG:-clang-15}
 CLANGXX=${CLANGXX:-clang++-15}
 command -v "$CLANGXX" >/dev/null || { echo "fuzz.sh: $CLANGXX not found (apt-get install clang-15)" >&2; exit 2; }

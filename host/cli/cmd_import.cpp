@@ -38,7 +38,7 @@ Subcommand register_import(CLI::App& app) {
       throw SceneError(args->scene, "", "not a Mitsuba scene (expected a .xml file)");
     MitsubaImport im = import_mitsuba_file(args->scene, opt);
     for (const std::string& w : im.warnings) std::fprintf(stderr, "warning: %s: %s\n", args->scene.c_str(), w.c_str());
-    const std::string text = im.scene.dump(1) + "\n";
+    const std::string text = im.scene.dump(1, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
     if (args->out.empty()) {
       std::fputs(text.c_str(), stdout);
     } else {

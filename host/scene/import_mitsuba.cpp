@@ -780,8 +780,8 @@ json Importer::convert_bsdf(Plugin& b, bool two_sided) {
     fail(b.loc, b.what() + ": a null BSDF is only supported on a shape with an interior medium (a medium's "
                            "index-matched boundary) or an area emitter (an invisible light)");
   } else {
-    fail(b.loc, b.what() + ": BSDF \"" + t +
-                    "\" is not supported (diffuse, dielectric, roughdielectric, thindielectric, conductor, "
+    fail(b.loc, b.what() +
+                    " is not supported (BSDFs: diffuse, dielectric, roughdielectric, thindielectric, conductor, "
                     "roughconductor, plastic, roughplastic, twosided, null)");
   }
   finish(b);
@@ -893,7 +893,7 @@ TriMesh Importer::shape_mesh(Plugin& s, const M4& to_world, json* sphere) {
     if (get_bool(s, "face_normals", false)) m.n.clear();
     else if (m.n.empty()) vertex_normals(m);
   } else {
-    fail(s.loc, s.what() + ": shape \"" + t + "\" is not supported (obj, ply, rectangle, cube, disk, sphere)");
+    fail(s.loc, s.what() + " is not supported (shapes: obj, ply, rectangle, cube, disk, sphere)");
   }
   // Rectangle, cube and disk: Mitsuba's v = 0 is the image's top row
   // (measured with Mitsuba 3.9.1: a rectangle's v = (y + 1) / 2 shows the
@@ -922,7 +922,7 @@ TriMesh Importer::shape_mesh(Plugin& s, const M4& to_world, json* sphere) {
 
 json Importer::convert_medium(Plugin& md) {
   if (md.type != "homogeneous")
-    fail(md.loc, md.what() + ": medium \"" + md.type + "\" is not supported (homogeneous)");
+    fail(md.loc, md.what() + " is not supported (media: homogeneous)");
   for (Child& c : md.children)
     if (c.plugin->tag == "volume") fail(c.loc, md.what() + ": a <volume> (a varying medium) is not supported");
   double scale = get_float(md, "scale", 1.0);
@@ -1055,7 +1055,7 @@ void Importer::convert_emitter(Plugin& e) {
   } else if (e.type == "area") {
     fail(e.loc, e.what() + ": an area emitter must be nested in a shape");
   } else {
-    fail(e.loc, e.what() + ": emitter \"" + e.type + "\" is not supported (area, point, directional, spot, constant)");
+    fail(e.loc, e.what() + " is not supported (emitters: area, point, directional, spot, constant)");
   }
   finish(e);
   out_["lights"].push_back(l);
@@ -1068,7 +1068,7 @@ void Importer::convert_sensor(Plugin& s) {
     get_float(s, "aperture_radius", 0);
     get_float(s, "focus_distance", 0);
   } else if (s.type != "perspective") {
-    fail(s.loc, s.what() + ": sensor \"" + s.type + "\" is not supported (perspective)");
+    fail(s.loc, s.what() + " is not supported (sensors: perspective, thinlens as a pinhole)");
   }
   const M4 xf = get_transform(s, "to_world");
   if (det3(xf) < 0) fail(s.loc, s.what() + ": to_world mirrors the image: not supported");
@@ -1273,7 +1273,8 @@ Scene load_mitsuba_scene(const std::string& path, const SceneLimits& limits,
   std::string base = slash == std::string::npos ? "" : path.substr(0, slash + 1);
   Scene scene;
   try {
-    scene = load_scene_from_string(im.scene.dump(), path, base, limits);
+    // Invalid UTF-8 from the XML (names, file names) is replaced, never thrown.
+    scene = load_scene_from_string(im.scene.dump(-1, ' ', false, json::error_handler_t::replace), path, base, limits);
   } catch (const SceneError& e) {
     // Name the XML line of the object or material the loader refused.
     const std::string& ptr = e.json_path();
