@@ -7,6 +7,7 @@
 #
 #   scripts/mitsuba-refs.sh                       # every scene, default sample count
 #   scripts/mitsuba-refs.sh --spp 8192 tests/data/mitsuba/twin.xml
+#   scripts/mitsuba-refs.sh --conductor-table     # the named conductors' RGB eta/k (import_mitsuba.cpp)
 set -euo pipefail
 ROOT="$(cd "$(dirname "$0")/.." && pwd)"
 VENV="${MITSUBA_VENV:-$ROOT/../venv-mi}"
@@ -23,12 +24,13 @@ else
   echo "mitsuba-refs: libllvm19 not installed (apt-get install libllvm19): using scalar_rgb (slow)" >&2
   VARIANT=scalar_rgb
 fi
-args=() scenes=()
+args=() scenes=() table=0
 while [ $# -gt 0 ]; do
   case "$1" in
+    --conductor-table) args+=("$1"); table=1; shift ;;
     --*) args+=("$1" "$2"); shift 2 ;;
     *) scenes+=("$1"); shift ;;
   esac
 done
-if [ ${#scenes[@]} -eq 0 ]; then scenes=("$ROOT"/tests/data/mitsuba/*.xml); fi
-exec nice -n 19 "$VENV/bin/python" "$ROOT/scripts/mitsuba_refs.py" --variant "$VARIANT" "${args[@]}" "${scenes[@]}"
+if [ ${#scenes[@]} -eq 0 ] && [ $table -eq 0 ]; then scenes=("$ROOT"/tests/data/mitsuba/*.xml); fi
+exec nice -n 19 "$VENV/bin/python" "$ROOT/scripts/mitsuba_refs.py" --variant "$VARIANT" ${args[@]+"${args[@]}"} ${scenes[@]+"${scenes[@]}"}

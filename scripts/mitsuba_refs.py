@@ -21,7 +21,9 @@ import numpy as np
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("scenes", nargs="+", help="Mitsuba XML files")
+    ap.add_argument("scenes", nargs="*", help="Mitsuba XML files")
+    ap.add_argument("--conductor-table", action="store_true",
+                    help="print the RGB eta/k Mitsuba uses for the named conductors of Quasar's importer and exit")
     ap.add_argument("--spp", type=int, default=32768, help="samples per pixel in all (default 32768)")
     ap.add_argument("--batches", type=int, default=8, help="independent batches stored (default 8)")
     ap.add_argument("--chunk", type=int, default=64, help="samples per mi.render call (default 64)")
@@ -31,6 +33,13 @@ def main():
     if per_batch % args.chunk or per_batch <= 0:
         sys.exit("mitsuba_refs: --spp / --batches must be a positive multiple of --chunk")
     mi.set_variant(args.variant)
+    if args.conductor_table:
+        # The table of host/scene/import_mitsuba.cpp (named_conductors): Mitsuba's own
+        # spectral data as its RGB variants use it.
+        for name in ["Au", "Ag", "Cu", "Al"]:
+            p = mi.traverse(mi.load_dict({"type": "conductor", "material": name}))
+            print(name, "eta", list(p["eta.value"]), "k", list(p["k.value"]))
+        return
     for path in args.scenes:
         t0 = time.time()
         scene = mi.load_file(path)

@@ -120,7 +120,7 @@ const std::map<std::string, double>& named_iors() {
 // Complex indices of refraction of Mitsuba's named conductors, as Mitsuba
 // 3.9.1's RGB variants use them: its spectral eta/k data converted to RGB by
 // Mitsuba itself (mi.traverse of a `conductor` with `material` = name in
-// scalar_rgb; the command is in docs/scene-format.md).
+// scalar_rgb: `scripts/mitsuba-refs.sh --conductor-table --variant scalar_rgb`).
 struct ConductorIor {
   double eta[3], k[3];
 };

@@ -339,3 +339,19 @@ TEST(MitsubaImport, LoaderErrorsNameTheXmlLine) {
     EXPECT_NE(what.find(path + ":5:"), std::string::npos) << what;
   }
 }
+
+// An imported medium loads: a closed cube with a null BSDF and an interior
+// homogeneous medium becomes an index-matched boundary around one medium.
+TEST(MitsubaImport, MediumSceneLoads) {
+  const std::string path = testing::TempDir() + "/mitsuba_medium.xml";
+  {
+    std::ofstream f(path);
+    f << scene_xml("<emitter type=\"point\"><point name=\"position\" value=\"0, 5, 0\"/></emitter>"
+                   "<shape type=\"cube\"><bsdf type=\"null\"/><medium type=\"homogeneous\" name=\"interior\">"
+                   "<rgb name=\"sigma_t\" value=\"1, 2, 3\"/><phase type=\"hg\"><float name=\"g\" value=\"0.5\"/>"
+                   "</phase></medium><transform name=\"to_world\"><translate value=\"0, 0, 4\"/></transform></shape>");
+  }
+  Scene s = load_scene(path);
+  ASSERT_EQ(s.media.size(), 1u);
+  EXPECT_TRUE(s.features & FEAT_MEDIA);
+}
