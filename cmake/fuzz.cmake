@@ -17,6 +17,9 @@ set(QUASAR_FUZZ_SANITIZERS "address,undefined" CACHE STRING "sanitizers for the 
 set(QUASAR_FUZZ_FLAGS -fsanitize=${QUASAR_FUZZ_SANITIZERS} -fno-sanitize-recover=all -fno-omit-frame-pointer -g -O1)
 
 file(GLOB QUASAR_SCENE_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/scene/*.cpp)
+# The file checks (input_file_problem, path_is_inside) and the sRGB helpers the
+# scene sources call.
+list(APPEND QUASAR_SCENE_SOURCES ${CMAKE_SOURCE_DIR}/host/io/files.cpp ${CMAKE_SOURCE_DIR}/host/image/image_io.cpp)
 set(TINYOBJ_IMPL ${CMAKE_BINARY_DIR}/generated/tinyobj_impl.cpp)
 # file(CONFIGURE) rewrites it only when the text changes: no rebuild per configure.
 file(CONFIGURE OUTPUT ${TINYOBJ_IMPL} CONTENT "#define TINYOBJLOADER_IMPLEMENTATION\n#include <tiny_obj_loader.h>\n")

@@ -67,6 +67,11 @@ void expect_matches_mitsuba(const std::string& name, RenderOptions opt, int pass
   EXPECT_NEAR(c.mean_ratio, 1.0, 0.02) << name;
 }
 
+// 32 passes of 16 spp (512 spp) for the path tracer: with 16 passes of 16
+// the pass-to-pass variance of a block near the cornell point light was
+// estimated badly enough that 1 seed in 7 gave |z| > 4.26 (5.2) without a
+// bias (the same block was within 3.2 sigma at 4096 spp); at 32 x 16, ten
+// seeds gave max |z| 2.1-3.3.
 RenderOptions pt_options(uint32_t seed, int spp_per_pass) {
   RenderOptions o;
   o.method = Method::PathTrace;
@@ -81,7 +86,7 @@ RenderOptions pt_options(uint32_t seed, int spp_per_pass) {
 // with +x on the left, as Quasar; the red wall and the point light are on
 // the left), fov_axis x, $parameters, twosided, a matrix transform, a disk,
 // Mitsuba's max_depth -1 as Quasar's uncapped default.
-TEST(MitsubaImport, CornellMatchesMitsuba) { expect_matches_mitsuba("cornell", pt_options(501, 16), 16); }
+TEST(MitsubaImport, CornellMatchesMitsuba) { expect_matches_mitsuba("cornell", pt_options(501, 16), 32); }
 
 // The same scene by the standard photon method (BDD 1) at a small radius.
 TEST(MitsubaImport, CornellPhotonsMatchMitsuba) {
@@ -96,24 +101,24 @@ TEST(MitsubaImport, CornellPhotonsMatchMitsuba) {
 }
 
 // Smooth dielectric (Mitsuba's default bk7 / air) and a perfect mirror.
-TEST(MitsubaImport, SpecularMatchesMitsuba) { expect_matches_mitsuba("specular", pt_options(503, 16), 24); }
+TEST(MitsubaImport, SpecularMatchesMitsuba) { expect_matches_mitsuba("specular", pt_options(503, 16), 32); }
 
 // The glTF twin: rough plastic (needs the plastic material).
-TEST(MitsubaImport, DISABLED_TwinMatchesMitsuba) { expect_matches_mitsuba("twin", pt_options(504, 16), 16); }
+TEST(MitsubaImport, DISABLED_TwinMatchesMitsuba) { expect_matches_mitsuba("twin", pt_options(504, 16), 32); }
 
 // Need the microfacet materials (issue 16 item 1).
 TEST(MitsubaImport, DISABLED_RoughConductorMatchesMitsuba) {
-  expect_matches_mitsuba("roughconductor", pt_options(505, 16), 16);
+  expect_matches_mitsuba("roughconductor", pt_options(505, 16), 32);
 }
 TEST(MitsubaImport, DISABLED_RoughDielectricMatchesMitsuba) {
-  expect_matches_mitsuba("roughdielectric", pt_options(506, 16), 24);
+  expect_matches_mitsuba("roughdielectric", pt_options(506, 16), 32);
 }
-TEST(MitsubaImport, DISABLED_PlasticMatchesMitsuba) { expect_matches_mitsuba("plastic", pt_options(507, 16), 16); }
+TEST(MitsubaImport, DISABLED_PlasticMatchesMitsuba) { expect_matches_mitsuba("plastic", pt_options(507, 16), 32); }
 
 // Need the environment and spot lights.
 TEST(MitsubaImport, DISABLED_EnvironmentMatchesMitsuba) {
-  expect_matches_mitsuba("environment", pt_options(508, 16), 16);
+  expect_matches_mitsuba("environment", pt_options(508, 16), 32);
 }
-TEST(MitsubaImport, DISABLED_SpotMatchesMitsuba) { expect_matches_mitsuba("spot", pt_options(509, 16), 16); }
+TEST(MitsubaImport, DISABLED_SpotMatchesMitsuba) { expect_matches_mitsuba("spot", pt_options(509, 16), 32); }
 
 }  // namespace quasar::test
