@@ -1225,6 +1225,13 @@ MitsubaImport Importer::run(const std::string& text) {
       for (const Child& c : q.children) referenced = referenced || c.plugin == p;
     if (!referenced) warn(p->loc, p->what() + " is never used (ignored)");
   }
+  // Quasar never counts an index-matched crossing as a scattering event;
+  // Mitsuba's `path` integrator counts a null BSDF's pass-through as a bounce.
+  if (out_["render"].contains("max_depth") && out_["materials"].contains("(index matched)"))
+    for (Plugin* p : top_)
+      if (p->tag == "integrator")
+        warn(p->loc, p->what() + ": max_depth with null boundaries: Quasar does not count their crossings as "
+                                 "scattering events, Mitsuba's path integrator does; the caps may differ");
   if (out_["lights"].empty()) out_.erase("lights");
   if (out_["render"].empty()) out_.erase("render");
 
