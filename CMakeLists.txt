@@ -20,6 +20,7 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(assimp CONFIG REQUIRED)  # PLY meshes (host/scene/mesh_io.cpp)
+find_package(TinyGLTF CONFIG REQUIRED)  # glTF import (host/scene/import_gltf.cpp), Debian's shared libtinygltf
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
@@ -69,7 +70,7 @@ target_compile_definitions(quasar_core PUBLIC
   QUASAR_VERSION="${PROJECT_VERSION}" QUASAR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(quasar_core PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-unused-function)
 target_link_libraries(quasar_core PUBLIC OpenCL::OpenCL embree TBB::tbb OpenSSL::Crypto
-  nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader assimp::assimp OpenImageIO::OpenImageIO Threads::Threads)
+  nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader assimp::assimp TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO Threads::Threads)
 if(QUASAR_MPI)
   target_link_libraries(quasar_core PUBLIC MPI::MPI_CXX)
   target_compile_definitions(quasar_core PUBLIC QUASAR_MPI=1)

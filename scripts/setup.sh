@@ -9,7 +9,7 @@ PACKAGES=(
   libembree-dev libtbb-dev
   libopenimageio-dev openimageio-tools
   librandom123-dev libnanoflann-dev nlohmann-json3-dev libcli11-dev
-  libtinyobjloader-dev libassimp-dev
+  libtinyobjloader-dev libassimp-dev libtinygltf-dev
   libgtest-dev libssl-dev
   openmpi-bin libopenmpi-dev
   python3 python3-numpy python3-matplotlib python3-openimageio fonts-dejavu-core

@@ -41,7 +41,8 @@ CLI::Validator finite_range(double lo, double hi) {
 }
 
 static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& method, std::string& variant) {
-  sub->add_option("scene", o.scene, "scene file (JSON, docs/scene-format.md)")->required();
+  sub->add_option("scene", o.scene, "scene file (JSON, docs/scene-format.md; or glTF 2.0: .gltf, .glb)")->required();
+  sub->add_option("--camera", o.camera, "glTF scenes: the camera (node or camera name) to render from (default: the first)");
   sub->add_option("--method", method, "pt (path tracing, the reference) | standard (photon maps, BDD) | qs (quasi-specular)")
       ->check(CLI::IsMember({"pt", "standard", "qs"}));
   sub->add_option("--bdd", o.bdd, "backward diffuse depth N (0..8)")->check(CLI::Range(0, 8));

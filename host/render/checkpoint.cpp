@@ -67,6 +67,7 @@ nlohmann::json checkpoint_header(const RenderOptions& opt, int width, int height
   h["quasar_version"] = QUASAR_VERSION;
   h["scene"] = opt.scene;
   h["scene_sha256"] = hex(sha256(text.data(), text.size()));
+  if (!opt.camera.empty()) h["camera"] = opt.camera;  // glTF scenes: which camera
   h["method"] = method_name(opt.method);
   h["bdd"] = opt.bdd;
   h["variant"] = opt.variant == Variant::Alt ? "alt" : "main";

@@ -158,6 +158,7 @@ void set_up(const RenderOptions& opt_in, Setup& s) {
   if (Comm::root()) check_output_files(opt_in);  // rank 0 writes every file
   SceneLimits limits;
   limits.confine_paths = opt_in.confine_paths;
+  limits.camera = opt_in.camera;
   s.scene = std::make_unique<Scene>(load_scene(opt_in.scene, limits));
   s.opt = resolve_options(opt_in, *s.scene);
   const RenderOptions& opt = s.opt;

@@ -55,6 +55,7 @@ struct RenderOptions {
   std::string resume;           // continue from this checkpoint
   std::string layers;           // multilayer EXR path ("" = <out>.layers.exr for photon methods)
   bool confine_paths = false;   // mesh and texture files only inside the scene's folder (SceneLimits)
+  std::string camera;           // imported scenes (glTF): the camera by name, "" = the first (SceneLimits)
 };
 
 }  // namespace quasar

@@ -104,6 +104,8 @@ struct SceneLimits {
   // links resolved): for render services given scenes they do not trust
   // (`quasar render --confine-paths`).
   bool confine_paths = false;
+  // Imported scenes (glTF): the camera to use by name, "" = the first (`quasar render --camera`).
+  std::string camera;
 };
 
 // The most pixels of an image: the scene's "resolution" and --width x --height.

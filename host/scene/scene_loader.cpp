@@ -15,6 +15,7 @@
 
 #include "io/files.h"
 #include "kernels/shared/path_depth.h"
+#include "scene/import_gltf.h"
 #include "scene/lights.h"
 #include "scene/materials.h"
 #include "scene/media.h"
@@ -409,6 +410,10 @@ void compute_bounds(Scene& scene) {
   std::memcpy(scene.bounds_max, hi, sizeof hi);
 }
 
+// An imported glTF file: its Quasar document loaded like a scene file; an
+// error in it is reported at the glTF place it came from.
+Scene load_imported_gltf(const std::string& path, const SceneLimits& limits);
+
 }  // namespace
 
 SceneError::SceneError(const std::string& file, const std::string& json_path, const std::string& message, int line,
@@ -489,6 +494,8 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
 Scene load_scene(const std::string& path, const SceneLimits& limits) {
   const std::string problem = input_file_problem(path);
   if (!problem.empty()) throw SceneError(path, "", "the scene " + problem);
+  if (is_gltf_path(path)) return load_imported_gltf(path, limits);
+  if (!limits.camera.empty()) throw SceneError(path, "", "--camera NAME applies to imported scenes (.gltf, .glb) only");
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path, "", "cannot open scene file");
   std::ostringstream ss;
@@ -497,5 +504,27 @@ Scene load_scene(const std::string& path, const SceneLimits& limits) {
   std::string base = slash == std::string::npos ? "" : path.substr(0, slash + 1);
   return load_scene_from_string(ss.str(), path, base, limits);
 }
+
+namespace {
+
+Scene load_imported_gltf(const std::string& path, const SceneLimits& limits) {
+  GltfImportOptions opt;
+  opt.camera = limits.camera;
+  GltfImport imp = import_gltf(path, opt);
+  size_t slash = path.find_last_of('/');
+  std::string base = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  Scene scene;
+  try {
+    scene = load_scene_from_string(imp.scene.dump(), path, base, limits);
+  } catch (const SceneError& e) {
+    const std::string from = gltf_origin(imp, e.json_path());
+    if (from.empty()) throw;
+    throw SceneError(path, from, e.message() + " (in the imported scene's " + e.json_path() + ")");
+  }
+  scene.warnings.insert(scene.warnings.begin(), imp.warnings.begin(), imp.warnings.end());
+  return scene;
+}
+
+}  // namespace
 
 }  // namespace quasar
