@@ -20,7 +20,6 @@ find_package(nlohmann_json 3 REQUIRED)
 find_package(CLI11 CONFIG QUIET)
 find_package(tinyobjloader CONFIG REQUIRED)
 find_package(assimp CONFIG REQUIRED)  # PLY meshes (host/scene/mesh_io.cpp)
-find_package(TinyGLTF CONFIG REQUIRED)  # glTF import (host/scene/import_gltf.cpp), Debian's shared libtinygltf
 find_package(GTest REQUIRED)
 find_package(Threads REQUIRED)
 find_package(OpenImageIO CONFIG REQUIRED)
@@ -37,6 +36,10 @@ foreach(tgt OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
 endforeach()
 find_path(RANDOM123_INCLUDE_DIR Random123/philox.h REQUIRED)
 find_path(NANOFLANN_INCLUDE_DIR nanoflann.hpp REQUIRED)
+# glTF import (host/scene/import_gltf.cpp compiles tinygltf's implementation
+# itself, without stb_image: Debian's libtinygltf.so did not read files
+# through the header's inline constructor here: "FS callback not set").
+find_path(TINYGLTF_INCLUDE_DIR tiny_gltf.h REQUIRED)
 
 # ---- Kernel sources embedded at build time ---------------------------------
 # Every .cl and shared header, plus the Random123 headers the kernels include,
@@ -64,13 +67,13 @@ else()
 endif()
 add_library(quasar_core STATIC ${QUASAR_HOST_SOURCES} ${EMBED_OUT})
 target_include_directories(quasar_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/host
-                           ${RANDOM123_INCLUDE_DIR} ${NANOFLANN_INCLUDE_DIR})
+                           ${RANDOM123_INCLUDE_DIR} ${NANOFLANN_INCLUDE_DIR} ${TINYGLTF_INCLUDE_DIR})
 target_compile_definitions(quasar_core PUBLIC
   CL_TARGET_OPENCL_VERSION=120 CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
   QUASAR_VERSION="${PROJECT_VERSION}" QUASAR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(quasar_core PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-unused-function)
 target_link_libraries(quasar_core PUBLIC OpenCL::OpenCL embree TBB::tbb OpenSSL::Crypto
-  nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader assimp::assimp TinyGLTF::TinyGLTF OpenImageIO::OpenImageIO Threads::Threads)
+  nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader assimp::assimp OpenImageIO::OpenImageIO Threads::Threads)
 if(QUASAR_MPI)
   target_link_libraries(quasar_core PUBLIC MPI::MPI_CXX)
   target_compile_definitions(quasar_core PUBLIC QUASAR_MPI=1)

@@ -1,6 +1,6 @@
 // import_gltf.cpp: glTF 2.0 to a Quasar scene document (import_gltf.h).
 //
-// The order: read the file with tinygltf (Debian's shared libtinygltf), refuse
+// The order: read the file with tinygltf (Debian's libtinygltf-dev header), refuse
 // required extensions we cannot honour, walk the node tree of the scene from
 // its roots composing the transforms, turn each mesh primitive into an inline
 // "mesh" object (world transform baked into the vertices), each
@@ -9,6 +9,12 @@
 // collected by kind and reported as one warning per kind, with the places.
 #include "scene/import_gltf.h"
 
+// tinygltf's implementation lives in this file (its only user); images are
+// never decoded (Quasar reads textures by their URI), so no stb_image.
+#define TINYGLTF_IMPLEMENTATION
+#define TINYGLTF_NO_STB_IMAGE
+#define TINYGLTF_NO_STB_IMAGE_WRITE
+#define TINYGLTF_NO_EXTERNAL_IMAGE
 #include <tiny_gltf.h>
 
 #include <algorithm>
@@ -532,8 +538,9 @@ json Importer::convert_material(int index, const std::string& where, json* emiss
     return q;
   }
 
-  // A dielectric base: KHR_materials_specular with specularFactor 0 removes
-  // the coat (a Lambertian surface); otherwise a plastic.
+  // A dielectric base: KHR_materials_specular with specularFactor 0 (or a
+  // black specularColorFactor) removes the coat (a Lambertian surface);
+  // otherwise a plastic.
   json diffuse = basecol;
   if (pbr.baseColorTexture.index >= 0) {
     const int ti = pbr.baseColorTexture.index;
@@ -558,7 +565,12 @@ json Importer::convert_material(int index, const std::string& where, json* emiss
   if (has_ext("KHR_materials_specular")) {
     const tinygltf::Value& s = ext.at("KHR_materials_specular");
     const double f = number_or(s, "specularFactor", 1.0);
-    if (f == 0.0)
+    bool black = false;  // Blender writes specularColorFactor [0, 0, 0] for its Specular 0
+    if (s.Has("specularColorFactor") && s.Get("specularColorFactor").IsArray() && s.Get("specularColorFactor").ArrayLen() == 3) {
+      black = true;
+      for (int c = 0; c < 3; ++c) black = black && s.Get("specularColorFactor").Get(c).GetNumberAsDouble() == 0.0;
+    }
+    if (f == 0.0 || black)
       coat = false;
     else if (f != 1.0 || s.Has("specularColorFactor") || s.Has("specularTexture") || s.Has("specularColorTexture"))
       note("KHR_materials_specular other than specularFactor 0 ignored", where + "/extensions/KHR_materials_specular");
