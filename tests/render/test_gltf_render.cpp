@@ -1,0 +1,92 @@
+// Renders of imported glTF files (host/scene/import_gltf.cpp):
+// - the Blender 3.4 export tests/data/gltf/room.glb against the same scene
+//   written by hand in Quasar's format (room_twin.json): units (candela,
+//   emissive strength), axes (Blender's +z up to glTF's +y up), the camera's
+//   orientation, the node hierarchy, by block z-test of two path-traced renders;
+// - tests/data/gltf/twin.gltf (scripts/make-gltf-twin.py, the glTF twin of
+//   tests/data/mitsuba/twin.xml) against Mitsuba 3's reference twin_ref.exr
+//   (its batches read as passes, as in the Mitsuba import tests). It needs
+//   the rough plastic material (issue 16 item 1): until that is merged the
+//   loader refuses the key "plastic" and the test is skipped on exactly that
+//   error; after the merge it runs.
+#include <cmath>
+#include <cstdio>
+
+#include "image/image_io.h"
+#include "render_harness.h"
+
+namespace quasar::test {
+namespace {
+
+std::string data_path(const std::string& file) { return std::string(QUASAR_SOURCE_DIR) + "/tests/data/" + file; }
+
+void report(const std::string& what, const BlockComparison& c) {
+  std::printf("%-30s relMSE %.2e (noise %.2e)  max|z| %.2f over %d blocks (bound %.2f)  mean ratio %.4f\n  largest:%s\n",
+              what.c_str(), c.rel_mse, c.noise_rel_mse, c.max_abs_z, c.blocks, z_bound(c.blocks), c.mean_ratio,
+              c.worst.c_str());
+}
+
+// Every block within the Bonferroni z bound, the relMSE explained by noise
+// (at most 1.5 x its expectation plus 3e-4), the image means within 2 %.
+void expect_same(const PassSet& got, const PassSet& ref, const std::string& what) {
+  expect_finite(got);
+  BlockComparison c = compare_blocks(got, ref, 8);
+  report(what, c);
+  EXPECT_GT(c.blocks, 20) << what << ": too few lit blocks to compare";
+  EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what << c.worst;
+  EXPECT_LT(c.rel_mse, 1.5 * c.noise_rel_mse + 3e-4) << what;
+  EXPECT_NEAR(c.mean_ratio, 1.0, 0.02) << what;
+}
+
+RenderOptions pt_options(uint32_t seed, int spp_per_pass) {
+  RenderOptions o;
+  o.method = Method::PathTrace;
+  o.seed = seed;
+  o.spp_per_pass = spp_per_pass;
+  return o;
+}
+
+// The batches of a Mitsuba reference EXR (batch<k>.R/G/B) as the passes of a PassSet.
+PassSet mitsuba_batches(const std::string& path) {
+  LoadedImage img = read_image(path);
+  PassSet s;
+  s.w = img.width;
+  s.h = img.height;
+  for (int b = 0;; ++b) {
+    const std::string layer = "batch" + std::to_string(b);
+    bool present = false;
+    for (const std::string& c : img.channel_names) present = present || c == layer + ".R";
+    if (!present) break;
+    std::vector<float> rgb = image_layer(img, layer);
+    s.passes.emplace_back(rgb.begin(), rgb.end());
+  }
+  return s;
+}
+
+}  // namespace
+
+TEST(GltfRender, BlenderRoomMatchesHandWrittenTwin) {
+  // Independent seeds: the two renders' noise must be independent for the z-test.
+  PassSet got = render_passes(load_scene(data_path("gltf/room.glb")), pt_options(render_seed(601), 4), 16, 64, 64, kReflected);
+  PassSet ref = render_passes(load_scene(data_path("gltf/room_twin.json")), pt_options(render_seed(601) + 1, 4), 16, 64,
+                              64, kReflected);
+  expect_finite(ref);
+  expect_same(got, ref, "room.glb vs room_twin.json");
+}
+
+TEST(GltfRender, TwinMatchesMitsuba) {
+  Scene scene;
+  try {
+    scene = load_scene(data_path("gltf/twin.gltf"));
+  } catch (const SceneError& e) {
+    if (std::string(e.what()).find("unknown key \"plastic\"") != std::string::npos)
+      GTEST_SKIP() << "needs the plastic material (issue 16 item 1, branch microfacet): " << e.what();
+    throw;
+  }
+  PassSet ref = mitsuba_batches(data_path("mitsuba/twin_ref.exr"));
+  ASSERT_GE(ref.passes.size(), 4u) << "twin_ref.exr has too few batches";
+  PassSet got = render_passes(std::move(scene), pt_options(render_seed(603), 16), 16, ref.w, ref.h, LAYER_BEAUTY);
+  expect_same(got, ref, "twin.gltf vs Mitsuba");
+}
+
+}  // namespace quasar::test
