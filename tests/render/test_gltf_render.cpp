@@ -2,7 +2,8 @@
 // - the Blender 3.4 export tests/data/gltf/room.glb against the same scene
 //   written by hand in Quasar's format (room_twin.json): units (candela,
 //   emissive strength), axes (Blender's +z up to glTF's +y up), the camera's
-//   orientation, the node hierarchy, by block z-test of two path-traced renders;
+//   orientation, the node hierarchy, by block z-test of two path-traced renders,
+//   and the orientation against Blender's own (its red wall on the left);
 // - tests/data/gltf/twin.gltf (scripts/make-gltf-twin.py, the glTF twin of
 //   tests/data/mitsuba/twin.xml) against Mitsuba 3's reference twin_ref.exr
 //   (its batches read as passes, as in the Mitsuba import tests). It needs
@@ -72,6 +73,19 @@ TEST(GltfRender, BlenderRoomMatchesHandWrittenTwin) {
                               64, kReflected);
   expect_finite(ref);
   expect_same(got, ref, "room.glb vs room_twin.json");
+  // The orientation, independently of the hand-written twin: Blender's camera
+  // looks along its +y with +x to the right, so its red wall (x = -2) is on
+  // the image's left and the green one (x = +2) on the right.
+  const std::vector<double> m = got.mean();
+  double left = 0, right = 0;  // red minus green, in the outer eighths of the image
+  for (int y = 0; y < got.h; ++y)
+    for (int x = 0; x < got.w / 8; ++x) {
+      const size_t l = (size_t(y) * got.w + x) * 3, r = (size_t(y) * got.w + (got.w - 1 - x)) * 3;
+      left += m[l] - m[l + 1];
+      right += m[r] - m[r + 1];
+    }
+  EXPECT_GT(left, 0) << "the red wall is not on the image's left";
+  EXPECT_LT(right, 0) << "the green wall is not on the image's right";
 }
 
 TEST(GltfRender, TwinMatchesMitsuba) {
