@@ -24,6 +24,7 @@
 #include <map>
 #include <set>
 
+#include "io/files.h"
 #include "scene/json_node.h"
 #include "scene/scene.h"
 
@@ -116,6 +117,35 @@ std::string uri_decode(const std::string& s) {
   return out;
 }
 
+// Reads the external files of a glTF (its buffers) as tinygltf's default
+// does, refusing what is not a regular file (a FIFO would block) and, under
+// confine_paths, what lies outside the glTF file's folder.
+struct FileGuard {
+  std::string dir;
+  bool confine = false;
+};
+
+bool guarded_read(std::vector<unsigned char>* out, std::string* err, const std::string& path, void* user) {
+  const FileGuard& g = *static_cast<const FileGuard*>(user);
+  const std::string problem = input_file_problem(path);
+  if (!problem.empty()) {
+    if (err) *err += path + " " + problem + "\n";
+    return false;
+  }
+  if (g.confine && !path_is_inside(path, g.dir.empty() ? "." : g.dir)) {
+    if (err) *err += path + " lies outside the scene's folder, refused under --confine-paths\n";
+    return false;
+  }
+  return tinygltf::ReadWholeFile(out, err, path, nullptr);
+}
+
+bool guarded_exists(const std::string& path, void*) { return tinygltf::FileExists(path, nullptr); }
+std::string guarded_expand(const std::string& path, void*) { return tinygltf::ExpandFilePath(path, nullptr); }
+bool refuse_write(std::string* err, const std::string&, const std::vector<unsigned char>&, void*) {
+  if (err) *err += "the importer writes no files\n";
+  return false;
+}
+
 // Leaves images undecoded: Quasar reads textures itself (by their URI).
 bool keep_image_undecoded(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
                           int, void*) {
@@ -164,6 +194,7 @@ class Importer {
   std::vector<CameraUse> cameras_;
   std::map<std::string, std::vector<std::string>> notes_;
   D3 lo_{1e300, 1e300, 1e300}, hi_{-1e300, -1e300, -1e300};
+  size_t triangles_ = 0;
 };
 
 void Importer::check_required_extensions() {
@@ -375,6 +406,9 @@ void Importer::add_mesh(int node, int mesh, const Mat4& world) {
       note("empty primitives skipped", pp);
       continue;
     }
+    triangles_ += idx.size() / 3;
+    if (triangles_ > opt_.max_triangles)
+      fail(pp, "the scene has more than " + std::to_string(opt_.max_triangles) + " triangles");
     json verts = json::array(), normals = json::array(), uvs = json::array(), tris = json::array();
     for (size_t i = 0; i < nv; ++i) {
       D3 w = transform_point(world, {pos[3 * i], pos[3 * i + 1], pos[3 * i + 2]});
@@ -725,6 +759,9 @@ bool is_gltf_path(const std::string& path) {
 GltfImport import_gltf(const std::string& path, const GltfImportOptions& opt) {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_undecoded, nullptr);
+  const size_t slash = path.find_last_of('/');
+  FileGuard guard{slash == std::string::npos ? "" : path.substr(0, slash + 1), opt.confine_paths};
+  loader.SetFsCallbacks({guarded_exists, guarded_expand, guarded_read, refuse_write, &guard});
   tinygltf::Model model;
   std::string err, warn;
   const bool binary = lower(path).size() >= 4 && lower(path).substr(lower(path).size() - 4) == ".glb";
@@ -737,6 +774,8 @@ GltfImport import_gltf_from_string(const std::string& text, const std::string& v
                                    const std::string& base_dir, const GltfImportOptions& opt) {
   tinygltf::TinyGLTF loader;
   loader.SetImageLoader(keep_image_undecoded, nullptr);
+  FileGuard guard{base_dir, opt.confine_paths};
+  loader.SetFsCallbacks({guarded_exists, guarded_expand, guarded_read, refuse_write, &guard});
   tinygltf::Model model;
   std::string err, warn;
   const bool ok = loader.LoadASCIIFromString(&model, &err, &warn, text.data(), unsigned(text.size()), base_dir);

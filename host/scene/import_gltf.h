@@ -12,6 +12,8 @@ namespace quasar {
 
 struct GltfImportOptions {
   std::string camera;  // the camera node's or the camera's name; "" = the first camera met in the node tree
+  size_t max_triangles = size_t(1) << 24;  // SceneLimits::max_triangles, checked before the document is built
+  bool confine_paths = false;              // SceneLimits::confine_paths: buffers only inside the file's folder
 };
 
 struct GltfImport {

@@ -510,6 +510,8 @@ namespace {
 Scene load_imported_gltf(const std::string& path, const SceneLimits& limits) {
   GltfImportOptions opt;
   opt.camera = limits.camera;
+  opt.max_triangles = limits.max_triangles;
+  opt.confine_paths = limits.confine_paths;
   GltfImport imp = import_gltf(path, opt);
   size_t slash = path.find_last_of('/');
   std::string base = slash == std::string::npos ? "" : path.substr(0, slash + 1);

@@ -421,3 +421,78 @@ TEST(GltfImport, LoaderErrorsPointIntoTheGltf) {
   limits.camera = "x";
   EXPECT_THROW(load_scene((kData / "room_twin.json").string(), limits), SceneError);
 }
+
+TEST(GltfImport, BufferFilesAreGuardedAndTrianglesBounded) {
+  const fs::path dir = fs::temp_directory_path() / ("quasar_gltf_confine_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir / "scene");
+  // The square's buffer as a file beside the scene's folder, not inside it.
+  json g = square_gltf();
+  const std::string uri = g["buffers"][0]["uri"];
+  std::vector<unsigned char> bytes;
+  {
+    // Decode the data: URI back to bytes.
+    const std::string b64 = uri.substr(uri.find(',') + 1);
+    std::string t = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+    unsigned v = 0;
+    int bits = 0;
+    for (char c : b64) {
+      if (c == '=') break;
+      v = (v << 6) | unsigned(t.find(c));
+      bits += 6;
+      if (bits >= 8) {
+        bits -= 8;
+        bytes.push_back((unsigned char)((v >> bits) & 255));
+      }
+    }
+  }
+  std::ofstream(dir / "outside.bin", std::ios::binary).write((const char*)bytes.data(), std::streamsize(bytes.size()));
+  g["buffers"][0]["uri"] = "../outside.bin";
+  const std::string path = (dir / "scene" / "s.gltf").string();
+  std::ofstream(path) << g.dump();
+  EXPECT_NO_THROW(import_gltf(path));
+  GltfImportOptions opt;
+  opt.confine_paths = true;
+  std::string msg;
+  try {
+    import_gltf(path, opt);
+  } catch (const SceneError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("refused under --confine-paths"), std::string::npos) << msg;
+  // A folder where a buffer should be is refused, not read.
+  fs::create_directories(dir / "scene" / "folder.bin");
+  g["buffers"][0]["uri"] = "folder.bin";
+  std::ofstream(path) << g.dump();
+  msg.clear();
+  try {
+    import_gltf(path);
+  } catch (const SceneError& e) {
+    msg = e.what();
+  }
+  EXPECT_NE(msg.find("is a folder"), std::string::npos) << msg;
+  // The triangle bound applies before the document is built.
+  opt = {};
+  opt.max_triangles = 1;
+  EXPECT_NE(import_error(square_gltf(), opt).find("/meshes/0/primitives/0: the scene has more than 1 triangles"),
+            std::string::npos)
+      << import_error(square_gltf(), opt);
+  fs::remove_all(dir);
+}
+
+// scenes/gltf_materials.glb (Blender 3.4): the new materials it shows.
+TEST(GltfImport, BlenderMaterialsScene) {
+  GltfImport imp = import_gltf(std::string(QUASAR_SOURCE_DIR) + "/scenes/gltf_materials.glb");
+  const json& m = imp.scene["materials"];
+  ASSERT_TRUE(m.contains("gold") && m.contains("red_plastic") && m.contains("glass")) << m;
+  const json& gold = m["gold"]["conductor"];
+  expect_vec(gold["f0"], 1.0, 0.78, 0.34);
+  EXPECT_NEAR(gold["alpha"].get<double>(), 0.35 * 0.35, 1e-6);
+  const json& plastic = m["red_plastic"]["plastic"];
+  expect_vec(plastic["diffuse"], 0.6, 0.05, 0.05);
+  EXPECT_NEAR(plastic["alpha"].get<double>(), 0.4 * 0.4, 1e-6);
+  EXPECT_EQ(plastic["ior"], 1.5);
+  EXPECT_EQ(m["glass"], json::parse(R"({"dielectric": {"ior": 1.5}})"));
+  EXPECT_TRUE(has_warning(imp, "imported as solid glass"));
+  EXPECT_EQ(m["white"], json::parse(R"({"diffuse": [0.699999988079071, 0.699999988079071, 0.699999988079071]})"));
+}
