@@ -9,7 +9,11 @@
 //   (its batches read as passes, as in the Mitsuba import tests). It needs
 //   the rough plastic material (issue 16 item 1): until that is merged the
 //   loader refuses the key "plastic" and the test is skipped on exactly that
-//   error; after the merge it runs.
+//   error; after the merge it runs. On a trial merge with branch microfacet
+//   (0152c7e) it failed: max|z| 7.83 over 48 blocks (bound 4.26), relMSE
+//   2.5e-4 (noise 3.6e-5), image mean ratio 1.003; the walls and the cube
+//   agree, the rough-plastic icosphere is 3 % brighter than Mitsuba's (its
+//   lower, floor-facing facets up to 10-20 %): the plastic, not the import.
 #include <cmath>
 #include <cstdio>
 
