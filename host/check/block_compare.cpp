@@ -95,7 +95,11 @@ BlockComparison compare_blocks(const PassSet& a, const PassSet& b, int block, do
     sa += ma[i];
     sb += mb[i];
     if (!(mb[i] > min_signal * img_mean)) continue;
-    double z = (ma[i] - mb[i]) / std::sqrt(std::max(va[i] + vb[i], 1e-30));
+    // A block whose passes all agree (sky of a constant environment, say)
+    // has no variance: its images still differ by float rounding, so the
+    // variance is floored at that of a relative 1e-6 (16 ulps of a float).
+    const double floor_sd = 1e-6 * std::max(std::fabs(ma[i]), std::fabs(mb[i]));
+    double z = (ma[i] - mb[i]) / std::sqrt(std::max(va[i] + vb[i], std::max(floor_sd * floor_sd, 1e-30)));
     r.max_abs_z = std::max(r.max_abs_z, std::fabs(z));
     r.rel_mse += (ma[i] - mb[i]) * (ma[i] - mb[i]) / (mb[i] * mb[i]);
     r.noise_rel_mse += (va[i] + vb[i]) / (mb[i] * mb[i]);

@@ -7,12 +7,19 @@
 // (check/block_compare.h) includes the reference's own noise. Mitsuba is not
 // needed to run these tests.
 //
-// The scenes cornell, specular and twin use what Quasar renders today
-// (diffuse, mirror, smooth dielectric, area and point lights). The others
-// need the materials and lights other branches add (conductor, rough
-// dielectric, plastic, spot, environment): those tests are DISABLED_ until
-// the branches are merged; their conversions are checked in
-// tests/cpu/test_mitsuba_import.cpp.
+// Running: cornell (pt and photons), specular, plastic (smooth and rough
+// alpha 0.1), environment, spot. DISABLED_, each for a measured reason (run
+// them with --gtest_also_run_disabled_tests):
+//  - roughdielectric: Quasar has no rough dielectric yet (issue 16 item 1).
+//  - roughconductor: max|z| 31 in the blocks of the anisotropic copper cube
+//    (Quasar 0.075 vs Mitsuba 0.087), the isotropic gold sphere within noise:
+//    suspected the anisotropy's tangent frame on Mitsuba's cube (its face
+//    parametrisation is not Quasar's box's), not yet settled.
+//  - twin: the faceted rough-plastic icosphere at alpha 0.25 reads 3-4 %
+//    above Mitsuba (max|z| 9.6; the walls and cube within noise), while the
+//    plastic scene's alpha 0.1 box passes: an open difference in the rough
+//    coat at larger alpha (the glTF twin test shows the same).
+// The conversions of all of them are checked in tests/cpu/test_mitsuba_import.cpp.
 #include <cmath>
 #include <cstdio>
 
@@ -103,22 +110,23 @@ TEST(MitsubaImport, CornellPhotonsMatchMitsuba) {
 // Smooth dielectric (Mitsuba's default bk7 / air) and a perfect mirror.
 TEST(MitsubaImport, SpecularMatchesMitsuba) { expect_matches_mitsuba("specular", pt_options(503, 16), 32); }
 
-// The glTF twin: rough plastic (needs the plastic material).
+// The glTF twin: rough plastic at alpha 0.25 (DISABLED_: 3-4 % above Mitsuba, see the top).
 TEST(MitsubaImport, DISABLED_TwinMatchesMitsuba) { expect_matches_mitsuba("twin", pt_options(504, 16), 32); }
 
-// Need the microfacet materials (issue 16 item 1).
+// Rough conductors (DISABLED_: the anisotropic cube, see the top) and rough
+// dielectrics (not implemented).
 TEST(MitsubaImport, DISABLED_RoughConductorMatchesMitsuba) {
   expect_matches_mitsuba("roughconductor", pt_options(505, 16), 32);
 }
 TEST(MitsubaImport, DISABLED_RoughDielectricMatchesMitsuba) {
   expect_matches_mitsuba("roughdielectric", pt_options(506, 16), 32);
 }
-TEST(MitsubaImport, DISABLED_PlasticMatchesMitsuba) { expect_matches_mitsuba("plastic", pt_options(507, 16), 32); }
+TEST(MitsubaImport, PlasticMatchesMitsuba) { expect_matches_mitsuba("plastic", pt_options(507, 16), 32); }
 
-// Need the environment and spot lights.
-TEST(MitsubaImport, DISABLED_EnvironmentMatchesMitsuba) {
+// The constant environment and a spot light.
+TEST(MitsubaImport, EnvironmentMatchesMitsuba) {
   expect_matches_mitsuba("environment", pt_options(508, 16), 32);
 }
-TEST(MitsubaImport, DISABLED_SpotMatchesMitsuba) { expect_matches_mitsuba("spot", pt_options(509, 16), 32); }
+TEST(MitsubaImport, SpotMatchesMitsuba) { expect_matches_mitsuba("spot", pt_options(509, 16), 32); }
 
 }  // namespace quasar::test
