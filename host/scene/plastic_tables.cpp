@@ -34,11 +34,39 @@ double rough_reflectance(double alpha, double eta, double mu, int n) {
   return sum / (double(n) * n);
 }
 
+// The coat's directional transmittance from outside at cos mu: the light a
+// GGX dielectric interface refracts (1 - F at the visible normal) and lets
+// through its masking on the far side, G1(wt, m). Not 1 - rough_reflectance:
+// single-scattering GGX loses energy (more at grazing angles and large alpha),
+// and Mitsuba 3's roughplastic tables this transmittance, not that complement
+// (its eval_transmittance). Measured: with the complement, the white furnace
+// of alpha 0.5 read 0.62-0.64 against Mitsuba's 0.54-0.39 (0 to 89 degrees).
+double rough_transmittance(double alpha, double eta, double mu, int n) {
+  const float a = std::max((float)alpha, GGX_ALPHA_MIN);
+  const float c = (float)mu;
+  const vec3 wi = v3(std::sqrt(std::max(0.0f, (1.0f - c) * (1.0f + c))), 0.0f, c);
+  double sum = 0.0;
+  for (int i = 0; i < n; ++i)
+    for (int j = 0; j < n; ++j) {
+      vec3 m = ggx_sample_visible(wi, a, a, (i + 0.5f) / n, (j + 0.5f) / n);
+      const float ci = vdot(wi, m);
+      float ct;
+      double F = fresnel_dielectric(ci, 1.0f, (float)eta, &ct);
+      if (!(F < 1.0)) continue;  // total internal reflection (eta < 1)
+      // The refracted direction: -wi / eta + (ci / eta - ct) m.
+      const float inv = 1.0f / (float)eta;
+      vec3 wt = vadd(vscale(wi, -inv), vscale(m, ci * inv - ct));
+      if (!(wt.z < 0.0f)) continue;
+      sum += (1.0 - F) * ggx_g1(wt, m, a, a);
+    }
+  return sum / (double(n) * n);
+}
+
 void rough_plastic_tables(double alpha, double eta, float t[PLASTIC_TABLE_RES], float* fdr_int) {
   double internal = 0.0;
   for (int i = 0; i < PLASTIC_TABLE_RES; ++i) {
     const double mu = std::max(1e-6, double(i) / (PLASTIC_TABLE_RES - 1));
-    t[i] = float(1.0 - rough_reflectance(alpha, eta, mu, 128));
+    t[i] = float(rough_transmittance(alpha, eta, mu, 128));
     internal += rough_reflectance(alpha, 1.0 / eta, mu, 128) * mu;
   }
   *fdr_int = float(2.0 * internal / PLASTIC_TABLE_RES);

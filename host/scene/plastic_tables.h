@@ -20,7 +20,11 @@ double fresnel_diffuse_reflectance_fit(double eta);
 // an n x n grid of the sampler's unit square (microfacet.h).
 double rough_reflectance(double alpha, double eta, double mu, int n);
 
-// A rough coat: t[i] = 1 - rough_reflectance(alpha, eta, mu_i) at
+// Directional transmittance of the same boundary from wi: E[(1 - F(wi.m))
+// G1(wt, m)], wt the refracted direction (Mitsuba's eval_transmittance).
+double rough_transmittance(double alpha, double eta, double mu, int n);
+
+// A rough coat: t[i] = rough_transmittance(alpha, eta, mu_i) at
 // mu_i = max(1e-6, i / (RES - 1)) (roughplastic's external transmittance) and
 // its internal diffuse reflectance 2 mean_i(rough_reflectance(alpha, 1/eta,
 // mu_i) mu_i), both as Mitsuba's roughplastic defines them.

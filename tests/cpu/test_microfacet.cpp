@@ -12,6 +12,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <fstream>
+#include <string>
 
 #include "kernels/shared/bsdf.h"
 #include "kernels/shared/rng.h"
@@ -510,4 +512,43 @@ TEST(Plastic, FiniteEverywhere) {
         ASSERT_TRUE(std::isfinite(bsdf_pdf(&pl.b, wo, wi, PART_NONSPEC | PART_SPEC)));
       }
     }
+}
+
+// The rough plastic's directional albedo (white base, ior 1.49, linear)
+// against Mitsuba 3's own roughplastic at the same roughnesses and angles
+// (tests/data/mitsuba/roughplastic_albedo.csv, from
+// scripts/mitsuba_plastic_albedo.py, 2^20 samples each). The bound: 4
+// standard errors of the difference plus 0.003 for the two tables'
+// quadratures (Gauss-Legendre there, the midpoint rule here). It caught the
+// coat table built as 1 - reflectance (alpha 0.5 at 89 degrees: 0.642
+// against 0.389).
+TEST(Plastic, WhiteFurnaceMatchesMitsuba) {
+  std::ifstream in(std::string(QUASAR_SOURCE_DIR) + "/tests/data/mitsuba/roughplastic_albedo.csv");
+  ASSERT_TRUE(in) << "tests/data/mitsuba/roughplastic_albedo.csv";
+  std::string line;
+  std::getline(in, line);
+  Rng rng = test_rng(136);
+  const int N = 200000;
+  int rows = 0;
+  while (std::getline(in, line)) {
+    double alpha, th, ref, ref_se;
+    ASSERT_EQ(std::sscanf(line.c_str(), "%lf,%lf,%lf,%lf", &alpha, &th, &ref, &ref_se), 4) << line;
+    Plastic pl(v3s(1.0f), 1.49f, (float)alpha);
+    vec3 wo = dir_theta_phi(th * kPi / 180.0, 0.2);
+    double sum = 0.0, sum2 = 0.0;
+    for (int i = 0; i < N; ++i) {
+      BsdfSample s;
+      double w = 0.0;
+      if (bsdf_sample(&pl.b, wo, rng_u01(&rng), rng_u01(&rng), rng_u01(&rng), PART_NONSPEC | PART_SPEC, &s))
+        w = s.weight.x;
+      sum += w;
+      sum2 += w * w;
+    }
+    const double mean = sum / N, se = std::sqrt(std::max(0.0, sum2 / N - mean * mean) / N);
+    std::printf("[mitsuba] plastic alpha %-4g theta_o %4.0f: Quasar %.5f +- %.5f, Mitsuba %.5f +- %.5f\n", alpha, th,
+                mean, se, ref, ref_se);
+    EXPECT_NEAR(mean, ref, 4.0 * std::sqrt(se * se + ref_se * ref_se) + 0.003) << "alpha " << alpha << " theta " << th;
+    ++rows;
+  }
+  EXPECT_EQ(rows, 16);
 }

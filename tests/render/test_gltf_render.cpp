@@ -7,13 +7,10 @@
 // - tests/data/gltf/twin.gltf (scripts/make-gltf-twin.py, the glTF twin of
 //   tests/data/mitsuba/twin.xml) against Mitsuba 3's reference twin_ref.exr
 //   (its batches read as passes, as in the Mitsuba import tests). It needs
-//   the rough plastic material (issue 16 item 1): until that is merged the
-//   loader refuses the key "plastic" and the test is skipped on exactly that
-//   error; after the merge it runs. On a trial merge with branch microfacet
-//   (0152c7e) it failed: max|z| 7.83 over 48 blocks (bound 4.26), relMSE
-//   2.5e-4 (noise 3.6e-5), image mean ratio 1.003; the walls and the cube
-//   agree, the rough-plastic icosphere is 3 % brighter than Mitsuba's (its
-//   lower, floor-facing facets up to 10-20 %): the plastic, not the import.
+//   the rough plastic material. It found that the rough coat's table held 1 -
+//   reflectance instead of the transmittance: max|z| 7.83 over 48 blocks
+//   (bound 4.26), the icosphere's floor-facing facets 10-20 % bright; with
+//   the transmittance (host/scene/plastic_tables.cpp) max|z| 2.36.
 #include <cmath>
 #include <cstdio>
 
@@ -92,10 +89,7 @@ TEST(GltfRender, BlenderRoomMatchesHandWrittenTwin) {
   EXPECT_LT(right, 0) << "the green wall is not on the image's right";
 }
 
-// DISABLED_: the rough-plastic icosphere reads 3 % above Mitsuba (max|z| 7.8), the
-// same open difference as MitsubaImport.DISABLED_TwinMatchesMitsuba; the import
-// itself is checked by BlenderRoomMatchesHandWrittenTwin and the cpu tests.
-TEST(GltfRender, DISABLED_TwinMatchesMitsuba) {
+TEST(GltfRender, TwinMatchesMitsuba) {
   Scene scene;
   try {
     scene = load_scene(data_path("gltf/twin.gltf"));

@@ -8,17 +8,15 @@
 // needed to run these tests.
 //
 // Running: cornell (pt and photons), specular, plastic (smooth and rough
-// alpha 0.1), environment, spot. DISABLED_, each for a measured reason (run
+// alpha 0.1), twin (rough plastic alpha 0.25), environment, spot. The twin
+// found that the rough coat's table held 1 - reflectance instead of the
+// transmittance (3-4 % bright, max|z| 9.6; host/scene/plastic_tables.cpp). DISABLED_, each for a measured reason (run
 // them with --gtest_also_run_disabled_tests):
 //  - roughdielectric: Quasar has no rough dielectric yet (issue 16 item 1).
 //  - roughconductor: max|z| 31 in the blocks of the anisotropic copper cube
 //    (Quasar 0.075 vs Mitsuba 0.087), the isotropic gold sphere within noise:
 //    suspected the anisotropy's tangent frame on Mitsuba's cube (its face
 //    parametrisation is not Quasar's box's), not yet settled.
-//  - twin: the faceted rough-plastic icosphere at alpha 0.25 reads 3-4 %
-//    above Mitsuba (max|z| 9.6; the walls and cube within noise), while the
-//    plastic scene's alpha 0.1 box passes: an open difference in the rough
-//    coat at larger alpha (the glTF twin test shows the same).
 // The conversions of all of them are checked in tests/cpu/test_mitsuba_import.cpp.
 #include <cmath>
 #include <cstdio>
@@ -110,8 +108,8 @@ TEST(MitsubaImport, CornellPhotonsMatchMitsuba) {
 // Smooth dielectric (Mitsuba's default bk7 / air) and a perfect mirror.
 TEST(MitsubaImport, SpecularMatchesMitsuba) { expect_matches_mitsuba("specular", pt_options(503, 16), 32); }
 
-// The glTF twin: rough plastic at alpha 0.25 (DISABLED_: 3-4 % above Mitsuba, see the top).
-TEST(MitsubaImport, DISABLED_TwinMatchesMitsuba) { expect_matches_mitsuba("twin", pt_options(504, 16), 32); }
+// The glTF twin: rough plastic at alpha 0.25.
+TEST(MitsubaImport, TwinMatchesMitsuba) { expect_matches_mitsuba("twin", pt_options(504, 16), 32); }
 
 // Rough conductors (DISABLED_: the anisotropic cube, see the top) and rough
 // dielectrics (not implemented).
