@@ -15,23 +15,33 @@ double fresnel_diffuse_reflectance_fit(double eta) {
   return 0.919317 + x * (-3.4793 + x * (6.75335 + x * (-7.80989 + x * (4.98554 + x * -1.36881))));
 }
 
-double rough_reflectance(double alpha, double eta, double mu, int n) {
+namespace {
+
+// The mean of f(wi, m) over the visible normals m of wi at cos theta = mu
+// (GGX, roughness alpha), by the midpoint rule on an n x n grid of the
+// sampler's unit square (microfacet.h).
+template <class F>
+double visible_normal_mean(double alpha, double mu, int n, F f) {
   const float a = std::max((float)alpha, GGX_ALPHA_MIN);
   const float c = (float)mu;
   const vec3 wi = v3(std::sqrt(std::max(0.0f, (1.0f - c) * (1.0f + c))), 0.0f, c);
-  // fresnel_dielectric takes the indices of both sides: 1 on wi's, eta beyond
-  // (eta < 1: wi inside a coat of index 1 / eta, with total internal reflection).
   double sum = 0.0;
   for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      vec3 m = ggx_sample_visible(wi, a, a, (i + 0.5f) / n, (j + 0.5f) / n);
-      vec3 wo = reflect_about(wi, m);
-      if (!(wo.z > 0.0f)) continue;
-      float ct;
-      double F = fresnel_dielectric(vdot(wi, m), 1.0f, (float)eta, &ct);
-      sum += F * ggx_g1(wo, m, a, a);
-    }
+    for (int j = 0; j < n; ++j) sum += f(wi, ggx_sample_visible(wi, a, a, (i + 0.5f) / n, (j + 0.5f) / n), a);
   return sum / (double(n) * n);
+}
+
+}  // namespace
+
+double rough_reflectance(double alpha, double eta, double mu, int n) {
+  // fresnel_dielectric takes the indices of both sides: 1 on wi's, eta beyond
+  // (eta < 1: wi inside a coat of index 1 / eta, with total internal reflection).
+  return visible_normal_mean(alpha, mu, n, [eta](vec3 wi, vec3 m, float a) {
+    vec3 wo = reflect_about(wi, m);
+    if (!(wo.z > 0.0f)) return 0.0;
+    float ct;
+    return (double)fresnel_dielectric(vdot(wi, m), 1.0f, (float)eta, &ct) * ggx_g1(wo, m, a, a);
+  });
 }
 
 // The coat's directional transmittance from outside at cos mu: the light a
@@ -42,24 +52,17 @@ double rough_reflectance(double alpha, double eta, double mu, int n) {
 // (its eval_transmittance). Measured: with the complement, the white furnace
 // of alpha 0.5 read 0.62-0.64 against Mitsuba's 0.54-0.39 (0 to 89 degrees).
 double rough_transmittance(double alpha, double eta, double mu, int n) {
-  const float a = std::max((float)alpha, GGX_ALPHA_MIN);
-  const float c = (float)mu;
-  const vec3 wi = v3(std::sqrt(std::max(0.0f, (1.0f - c) * (1.0f + c))), 0.0f, c);
-  double sum = 0.0;
-  for (int i = 0; i < n; ++i)
-    for (int j = 0; j < n; ++j) {
-      vec3 m = ggx_sample_visible(wi, a, a, (i + 0.5f) / n, (j + 0.5f) / n);
-      const float ci = vdot(wi, m);
-      float ct;
-      double F = fresnel_dielectric(ci, 1.0f, (float)eta, &ct);
-      if (!(F < 1.0)) continue;  // total internal reflection (eta < 1)
-      // The refracted direction: -wi / eta + (ci / eta - ct) m.
-      const float inv = 1.0f / (float)eta;
-      vec3 wt = vadd(vscale(wi, -inv), vscale(m, ci * inv - ct));
-      if (!(wt.z < 0.0f)) continue;
-      sum += (1.0 - F) * ggx_g1(wt, m, a, a);
-    }
-  return sum / (double(n) * n);
+  return visible_normal_mean(alpha, mu, n, [eta](vec3 wi, vec3 m, float a) {
+    const float ci = vdot(wi, m);
+    float ct;
+    const double F = fresnel_dielectric(ci, 1.0f, (float)eta, &ct);
+    if (!(F < 1.0)) return 0.0;  // total internal reflection (eta < 1)
+    // The refracted direction: -wi / eta + (ci / eta - ct) m.
+    const float inv = 1.0f / (float)eta;
+    vec3 wt = vadd(vscale(wi, -inv), vscale(m, ci * inv - ct));
+    if (!(wt.z < 0.0f)) return 0.0;
+    return (1.0 - F) * ggx_g1(wt, m, a, a);
+  });
 }
 
 void rough_plastic_tables(double alpha, double eta, float t[PLASTIC_TABLE_RES], float* fdr_int) {

@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "check/block_compare.h"
+#include "image/image_io.h"
 #include "cl/runtime.h"
 #include "render/renderer.h"
 #include "scene/scene.h"
@@ -124,5 +125,22 @@ inline const Reference& reference_render(const ReferenceSpec& spec) {
 
 // PassSet, block_means, compare_blocks and z_bound live in check/block_compare.h
 // (namespace quasar), shared with `quasar check-devices`.
+
+// The batches of a Mitsuba reference EXR (batch<k>.R/G/B) as the passes of a PassSet.
+inline PassSet mitsuba_batches(const std::string& path) {
+  LoadedImage img = read_image(path);
+  PassSet s;
+  s.w = img.width;
+  s.h = img.height;
+  for (int b = 0;; ++b) {
+    const std::string layer = "batch" + std::to_string(b);
+    bool present = false;
+    for (const std::string& c : img.channel_names) present = present || c == layer + ".R";
+    if (!present) break;
+    std::vector<float> rgb = image_layer(img, layer);
+    s.passes.emplace_back(rgb.begin(), rgb.end());
+  }
+  return s;
+}
 
 }  // namespace quasar::test

@@ -48,22 +48,6 @@ RenderOptions pt_options(uint32_t seed, int spp_per_pass) {
   return o;
 }
 
-// The batches of a Mitsuba reference EXR (batch<k>.R/G/B) as the passes of a PassSet.
-PassSet mitsuba_batches(const std::string& path) {
-  LoadedImage img = read_image(path);
-  PassSet s;
-  s.w = img.width;
-  s.h = img.height;
-  for (int b = 0;; ++b) {
-    const std::string layer = "batch" + std::to_string(b);
-    bool present = false;
-    for (const std::string& c : img.channel_names) present = present || c == layer + ".R";
-    if (!present) break;
-    std::vector<float> rgb = image_layer(img, layer);
-    s.passes.emplace_back(rgb.begin(), rgb.end());
-  }
-  return s;
-}
 
 }  // namespace
 

@@ -30,21 +30,7 @@ namespace {
 std::string mitsuba_path(const std::string& file) { return std::string(QUASAR_SOURCE_DIR) + "/tests/data/mitsuba/" + file; }
 
 // The batches of NAME_ref.exr as the passes of a PassSet.
-PassSet mitsuba_reference(const std::string& name) {
-  LoadedImage img = read_image(mitsuba_path(name + "_ref.exr"));
-  PassSet s;
-  s.w = img.width;
-  s.h = img.height;
-  for (int b = 0;; ++b) {
-    const std::string layer = "batch" + std::to_string(b);
-    bool present = false;
-    for (const std::string& c : img.channel_names) present = present || c == layer + ".R";
-    if (!present) break;
-    std::vector<float> rgb = image_layer(img, layer);
-    s.passes.emplace_back(rgb.begin(), rgb.end());
-  }
-  return s;
-}
+PassSet mitsuba_reference(const std::string& name) { return mitsuba_batches(mitsuba_path(name + "_ref.exr")); }
 
 void report(const std::string& what, const BlockComparison& c) {
   std::printf("%-30s relMSE %.2e (noise %.2e)  max|z| %.2f over %d blocks (bound %.2f)  mean ratio %.4f\n  largest:%s\n",
