@@ -829,12 +829,21 @@ TriMesh Importer::shape_mesh(Plugin& s, const M4& to_world, json* sphere) {
     quad(d3(-1, -1, 0), d3(1, -1, 0), d3(1, 1, 0), d3(-1, 1, 0));
     keep_front = true;
   } else if (t == "cube") {
-    // Faces of [-1, 1]^3, counter-clockwise seen from outside.
-    const D3 n[6] = {d3(1, 0, 0), d3(-1, 0, 0), d3(0, 1, 0), d3(0, -1, 0), d3(0, 0, 1), d3(0, 0, -1)};
-    for (const D3& f : n) {
-      D3 u = std::fabs(f.x) > 0 ? d3(0, 1, 0) : d3(1, 0, 0);
-      D3 v = cross(f, u);
-      quad(f - u - v, f + u - v, f + u + v, f - u + v);
+    // Mitsuba's cube of [-1, 1]^3 (src/shapes/cube.cpp): each face's corners
+    // in its order, counter-clockwise seen from outside, with uv (0, 1),
+    // (1, 1), (1, 0), (0, 0) and triangles (0 1 2) (3 0 2). The
+    // parametrisation matters beyond textures: an anisotropic roughness
+    // follows dp/du.
+    const double faces[6][4][3] = {
+        {{1, -1, -1}, {1, -1, 1}, {-1, -1, 1}, {-1, -1, -1}}, {{1, 1, -1}, {-1, 1, -1}, {-1, 1, 1}, {1, 1, 1}},
+        {{1, -1, -1}, {1, 1, -1}, {1, 1, 1}, {1, -1, 1}},     {{1, -1, 1}, {1, 1, 1}, {-1, 1, 1}, {-1, -1, 1}},
+        {{-1, -1, 1}, {-1, 1, 1}, {-1, 1, -1}, {-1, -1, -1}}, {{1, 1, -1}, {1, -1, -1}, {-1, -1, -1}, {-1, 1, -1}}};
+    const float corner_uv[8] = {0, 1, 1, 1, 1, 0, 0, 0};
+    for (const auto& f : faces) {
+      uint32_t base = uint32_t(m.p.size());
+      for (const auto& c : f) m.p.push_back(v3(float(c[0]), float(c[1]), float(c[2])));
+      m.uv.insert(m.uv.end(), corner_uv, corner_uv + 8);
+      m.idx.insert(m.idx.end(), {base, base + 1, base + 2, base + 3, base, base + 2});
     }
   } else if (t == "disk") {
     m.p.push_back(v3(0, 0, 0));

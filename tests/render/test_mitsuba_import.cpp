@@ -8,15 +8,10 @@
 // needed to run these tests.
 //
 // Running: cornell (pt and photons), specular, plastic (smooth and rough
-// alpha 0.1), twin (rough plastic alpha 0.25), environment, spot. The twin
+// alpha 0.1), twin (rough plastic alpha 0.25), roughconductor, environment, spot. The twin
 // found that the rough coat's table held 1 - reflectance instead of the
-// transmittance (3-4 % bright, max|z| 9.6; host/scene/plastic_tables.cpp). DISABLED_, each for a measured reason (run
-// them with --gtest_also_run_disabled_tests):
-//  - roughdielectric: Quasar has no rough dielectric yet (issue 16 item 1).
-//  - roughconductor: max|z| 31 in the blocks of the anisotropic copper cube
-//    (Quasar 0.075 vs Mitsuba 0.087), the isotropic gold sphere within noise:
-//    suspected the anisotropy's tangent frame on Mitsuba's cube (its face
-//    parametrisation is not Quasar's box's), not yet settled.
+// transmittance (3-4 % bright, max|z| 9.6; host/scene/plastic_tables.cpp).
+// DISABLED_: roughdielectric (Quasar has no rough dielectric yet, issue 16).
 // The conversions of all of them are checked in tests/cpu/test_mitsuba_import.cpp.
 #include <cmath>
 #include <cstdio>
@@ -97,9 +92,10 @@ TEST(MitsubaImport, SpecularMatchesMitsuba) { expect_matches_mitsuba("specular",
 // The glTF twin: rough plastic at alpha 0.25.
 TEST(MitsubaImport, TwinMatchesMitsuba) { expect_matches_mitsuba("twin", pt_options(504, 16), 32); }
 
-// Rough conductors (DISABLED_: the anisotropic cube, see the top) and rough
-// dielectrics (not implemented).
-TEST(MitsubaImport, DISABLED_RoughConductorMatchesMitsuba) {
+// Rough conductors: isotropic gold and anisotropic copper on Mitsuba's cube,
+// whose face parametrisation (dp/du) the importer now copies: it read max|z|
+// 31 on the cube with Quasar's own. Rough dielectrics: not implemented.
+TEST(MitsubaImport, RoughConductorMatchesMitsuba) {
   expect_matches_mitsuba("roughconductor", pt_options(505, 16), 32);
 }
 TEST(MitsubaImport, DISABLED_RoughDielectricMatchesMitsuba) {
