@@ -94,6 +94,13 @@ BlockComparison compare_blocks(const PassSet& a, const PassSet& b, int block, do
   for (size_t i = 0; i < nb; ++i) {
     sa += ma[i];
     sb += mb[i];
+    // A non-finite block mean (a NaN or Inf in either image) fails the
+    // comparison outright rather than dropping out of it.
+    if (!std::isfinite(ma[i]) || !std::isfinite(mb[i])) {
+      r.max_abs_z = INFINITY;
+      r.blocks++;
+      continue;
+    }
     if (!(mb[i] > min_signal * img_mean)) continue;
     // A block whose passes all agree (sky of a constant environment, say)
     // has no variance: its images still differ by float rounding, so the

@@ -1267,15 +1267,9 @@ MitsubaImport import_mitsuba_string(const std::string& xml_text, const std::stri
 }
 
 MitsubaImport import_mitsuba_file(const std::string& path, const MitsubaImportOptions& opt) {
-  const std::string problem = input_file_problem(path);
-  if (!problem.empty()) throw SceneError(path, "", "the scene " + problem);
-  std::ifstream in(path, std::ios::binary);
-  if (!in) throw SceneError(path, "", "cannot open scene file");
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  size_t slash = path.find_last_of('/');
-  std::string base = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  return import_mitsuba_string(ss.str(), path, base, opt);
+  std::string base;
+  std::string text = read_scene_file(path, &base);
+  return import_mitsuba_string(text, path, base, opt);
 }
 
 Scene load_mitsuba_scene(const std::string& path, const SceneLimits& limits,

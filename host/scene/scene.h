@@ -115,6 +115,10 @@ struct SceneLimits {
 constexpr size_t kMaxImagePixels = size_t(1) << 26;
 
 Scene load_scene(const std::string& path, const SceneLimits& limits = {});
+// The text of a scene file (any format) and its folder ("" or ending in
+// '/'), for the loaders; throws SceneError naming the file when it is not a
+// readable regular file.
+std::string read_scene_file(const std::string& path, std::string* base_dir);
 Scene load_scene_from_string(const std::string& json_text, const std::string& virtual_path,
                              const std::string& base_dir, const SceneLimits& limits = {});
 

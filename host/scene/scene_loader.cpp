@@ -511,13 +511,21 @@ Scene load_scene(const std::string& path, const SceneLimits& limits) {
   if (!problem.empty()) throw SceneError(path, "", "the scene " + problem);
   if (is_gltf_path(path)) return load_imported_gltf(path, limits);
   if (!limits.camera.empty()) throw SceneError(path, "", "--camera NAME applies to imported scenes (.gltf, .glb) only");
+  std::string base;
+  std::string text = read_scene_file(path, &base);
+  return load_scene_from_string(text, path, base, limits);
+}
+
+std::string read_scene_file(const std::string& path, std::string* base_dir) {
+  const std::string problem = input_file_problem(path);
+  if (!problem.empty()) throw SceneError(path, "", "the scene " + problem);
   std::ifstream in(path, std::ios::binary);
   if (!in) throw SceneError(path, "", "cannot open scene file");
   std::ostringstream ss;
   ss << in.rdbuf();
   size_t slash = path.find_last_of('/');
-  std::string base = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  return load_scene_from_string(ss.str(), path, base, limits);
+  *base_dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  return ss.str();
 }
 
 namespace {

@@ -140,6 +140,7 @@ inline PassSet mitsuba_batches(const std::string& path) {
     std::vector<float> rgb = image_layer(img, layer);
     s.passes.emplace_back(rgb.begin(), rgb.end());
   }
+  EXPECT_EQ(count_non_finite(s), 0) << path << ": NaN or Inf in the reference";
   return s;
 }
 
