@@ -1,0 +1,263 @@
+#!/usr/bin/env python3
+"""Mitsuba 3's side of scripts/bench-peers.sh (Quasar against Mitsuba at equal wall-clock time).
+
+  bench_peers.py scene SCENE.json OUTDIR
+      writes OUTDIR/scene.xml (Mitsuba 3 XML) and one PLY per object: the scene as Mitsuba
+      renders it. Only what both renderers define identically is accepted (quads, inline meshes,
+      diffuse and rough conductors, area emission, a pinhole camera); anything else stops with
+      the file and JSON pointer. Quasar's materials scatter on both sides unless "two_sided" is
+      false, Mitsuba's on the front only: each BSDF is wrapped in Mitsuba's `twosided`.
+      Quasar's max_depth counts scattering events, Mitsuba's path segments: Mitsuba's is one more
+      (host/scene/import_mitsuba.cpp reads it the other way).
+  bench_peers.py render SCENE.xml --time T --out IMG.exr [--chunk N] [--seed S]
+      renders with Mitsuba's own integrator (the XML's `path`) for T seconds of wall-clock time,
+      counted from before the scene is loaded, so that the JIT compile is inside the budget, in
+      calls of N spp (mi.render keeps every sample of a call in memory), and stops by Quasar's
+      rule (host/render/stop_policy.cpp: no new call once t + last call / 2 >= T). Prints one
+      JSON record: spp, seconds, the JIT's code generation + LLVM compile time (from Dr.Jit's
+      kernel history) and how many kernels came from its disk cache.
+  bench_peers.py average A.exr B.exr OUT.exr
+      the pixel mean of two images (the reference's two halves).
+
+Run by scripts/bench-peers.sh, which sets up the venv and the LLVM back end.
+"""
+import argparse
+import json
+import os
+import struct
+import sys
+import time
+
+
+def fail(where, msg):
+    sys.exit(f"bench_peers: {where}: {msg}")
+
+
+def fmt(v):
+    return ", ".join(repr(float(x)) for x in v)
+
+
+def write_ply(path, verts, tris):
+    with open(path, "wb") as f:
+        f.write(("ply\nformat binary_little_endian 1.0\n"
+                 f"element vertex {len(verts)}\nproperty float x\nproperty float y\nproperty float z\n"
+                 f"element face {len(tris)}\nproperty list uchar int vertex_indices\nend_header\n").encode())
+        for v in verts:
+            f.write(struct.pack("<3f", *v))
+        for t in tris:
+            f.write(struct.pack("<B3i", 3, *t))
+
+
+def convert_scene(path, outdir):
+    """Quasar scene JSON -> Mitsuba 3 XML (+ PLY meshes) in outdir."""
+    with open(path) as f:
+        try:
+            sc = json.load(f)
+        except json.JSONDecodeError as e:
+            fail(f"{path}:{e.lineno}", f"not valid JSON: {e.msg}")
+    os.makedirs(outdir, exist_ok=True)
+    known_top = {"description", "camera", "materials", "objects", "render"}
+    for k in sc:
+        if k not in known_top:
+            fail(f"{path}: /{k}", "not supported by the Mitsuba writer of the benchmark")
+
+    cam = sc.get("camera")
+    if cam is None:
+        fail(f"{path}: /camera", "missing")
+    for k in cam:
+        if k not in {"position", "look_at", "up", "fov", "resolution"}:
+            fail(f"{path}: /camera/{k}", "not supported by the Mitsuba writer of the benchmark")
+    w, h = cam.get("resolution", [512, 512])
+    xml = ['<?xml version="1.0" encoding="utf-8"?>',
+           f"<!-- Written by scripts/bench_peers.py from {os.path.basename(path)} for scripts/bench-peers.sh. -->",
+           '<scene version="3.0.0">']
+    render = sc.get("render", {})
+    for k in render:
+        if k not in {"spp", "max_depth"}:
+            fail(f"{path}: /render/{k}", "not supported by the Mitsuba writer of the benchmark")
+    qdepth = render.get("max_depth", 0)
+    mdepth = -1 if not qdepth else qdepth + 1
+    xml += ['  <integrator type="path">', f'    <integer name="max_depth" value="{mdepth}"/>', "  </integrator>"]
+    xml += ['  <sensor type="perspective">',
+            '    <string name="fov_axis" value="y"/>',  # Quasar's fov is vertical
+            f'    <float name="fov" value="{float(cam.get("fov", 45))!r}"/>',
+            '    <transform name="to_world">',
+            f'      <lookat origin="{fmt(cam["position"])}" target="{fmt(cam["look_at"])}" '
+            f'up="{fmt(cam.get("up", [0, 1, 0]))}"/>',
+            "    </transform>",
+            '    <sampler type="independent"><integer name="sample_count" value="16"/></sampler>',
+            '    <film type="hdrfilm">',
+            f'      <integer name="width" value="{int(w)}"/>',
+            f'      <integer name="height" value="{int(h)}"/>',
+            '      <string name="pixel_format" value="rgb"/>',
+            '      <rfilter type="box"/>',  # Quasar averages the samples of each pixel
+            "    </film>",
+            "  </sensor>"]
+
+    for name, m in sc.get("materials", {}).items():
+        where = f"{path}: /materials/{name}"
+        keys = set(m) - {"two_sided"}
+        if keys == {"diffuse"}:
+            inner = f'<bsdf type="diffuse"><rgb name="reflectance" value="{fmt(m["diffuse"])}"/></bsdf>'
+        elif keys == {"conductor"}:
+            c = m["conductor"]
+            for k in c:
+                if k not in {"eta", "k", "alpha"}:
+                    fail(f"{where}/conductor/{k}", "not supported by the Mitsuba writer (eta, k, alpha)")
+            if "eta" not in c or "k" not in c:
+                fail(f"{where}/conductor", "eta and k are required by the Mitsuba writer")
+            alpha = float(c.get("alpha", 0))
+            props = f'<rgb name="eta" value="{fmt(c["eta"])}"/><rgb name="k" value="{fmt(c["k"])}"/>'
+            if alpha > 0:
+                inner = (f'<bsdf type="roughconductor"><string name="distribution" value="ggx"/>'
+                         f'<float name="alpha" value="{alpha!r}"/>{props}</bsdf>')
+            else:
+                inner = f'<bsdf type="conductor">{props}</bsdf>'
+        else:
+            fail(where, f"material {sorted(keys)} not supported by the Mitsuba writer (diffuse, conductor)")
+        if m.get("two_sided", True):
+            xml.append(f'  <bsdf type="twosided" id="mat_{name}">{inner}</bsdf>')
+        else:
+            xml.append("  " + inner.replace("<bsdf ", f'<bsdf id="mat_{name}" ', 1))
+
+    for i, o in enumerate(sc.get("objects", [])):
+        where = f"{path}: /objects/{i}"
+        for k in o:
+            if k not in {"name", "shape", "vertices", "indices", "material", "emission"}:
+                fail(f"{where}/{k}", "not supported by the Mitsuba writer of the benchmark")
+        shape = o.get("shape")
+        if shape == "quad":
+            verts = o.get("vertices")
+            if verts is None or len(verts) != 4:
+                fail(f"{where}/vertices", "the Mitsuba writer takes quads given by 4 vertices")
+            tris = [[0, 1, 2], [0, 2, 3]]  # as Quasar splits them (docs/scene-format.md)
+        elif shape == "mesh":
+            verts, tris = o.get("vertices"), o.get("indices")
+            if verts is None or tris is None:
+                fail(where, "the Mitsuba writer takes meshes with inline vertices and indices")
+            if any(len(t) != 3 for t in tris) or any(not (0 <= j < len(verts)) for t in tris for j in t):
+                fail(f"{where}/indices", "triangles of valid vertex indices expected")
+        else:
+            fail(f"{where}/shape", f'"{shape}" not supported by the Mitsuba writer (quad, mesh)')
+        mat = o.get("material")
+        if mat not in sc.get("materials", {}):
+            fail(f"{where}/material", f'unknown material "{mat}"')
+        ply = f"obj{i}.ply"
+        write_ply(os.path.join(outdir, ply), verts, tris)
+        xml += [f'  <shape type="ply" id="{o.get("name", "obj%d" % i)}">',
+                f'    <string name="filename" value="{ply}"/>',
+                '    <boolean name="face_normals" value="true"/>',
+                f'    <ref id="mat_{mat}"/>']
+        if "emission" in o:
+            e = o["emission"]
+            if set(e) != {"radiance"}:
+                fail(f"{where}/emission", "the Mitsuba writer takes {\"radiance\": [r, g, b]} only")
+            # Both emit from the front, the side the winding's normal points to.
+            xml.append(f'    <emitter type="area"><rgb name="radiance" value="{fmt(e["radiance"])}"/></emitter>')
+        xml.append("  </shape>")
+    xml.append("</scene>")
+    out = os.path.join(outdir, "scene.xml")
+    with open(out, "w") as f:
+        f.write("\n".join(xml) + "\n")
+    print(out)
+
+
+def setup_mitsuba(variant):
+    import mitsuba as mi
+    mi.set_variant(variant)
+    return mi
+
+
+def kernel_stats(dr):
+    """(code generation + back-end compile seconds, kernels compiled, kernels from the disk cache)
+    of the kernels launched since the last call (Dr.Jit's history is cleared on reading)."""
+    jit, compiled, disk = 0.0, 0, 0
+    for k in dr.kernel_history():
+        if "backend_time" not in k:
+            continue  # not a compiled kernel (a memory copy, a reduction)
+        jit += (k.get("codegen_time", 0.0) + k.get("backend_time", 0.0)) / 1000.0  # ms
+        if not k.get("cache_hit"):
+            compiled += 1
+        if k.get("cache_disk"):
+            disk += 1
+    return jit, compiled, disk
+
+
+def render(args):
+    import numpy as np
+    t_import = time.perf_counter()
+    mi = setup_mitsuba(args.variant)
+    import drjit as dr
+    dr.set_flag(dr.JitFlag.KernelHistory, True)
+    t_import = time.perf_counter() - t_import
+    t0 = time.perf_counter()
+    scene = mi.load_file(args.scene)
+    t_load = time.perf_counter() - t0
+    acc, calls, last, first = None, 0, 0.0, None
+    jit_total, disk_total, compiled_total = 0.0, 0, 0
+    while True:
+        t = time.perf_counter() - t0
+        if calls >= 1 and (t >= args.time or t + 0.5 * last >= args.time):
+            break
+        tc = time.perf_counter()
+        img = mi.render(scene, spp=args.chunk, seed=args.seed * 1000003 + calls)
+        a = np.array(img, dtype=np.float64)[:, :, :3]  # waits for the kernels
+        last = time.perf_counter() - tc
+        acc = a if acc is None else acc + a
+        calls += 1
+        jit, compiled, disk = kernel_stats(dr)
+        jit_total += jit
+        disk_total += disk
+        compiled_total += compiled
+        if first is None:
+            first = {"first_call_s": last, "first_call_jit_s": jit}
+    seconds = time.perf_counter() - t0
+    mean = acc / calls
+    if not np.all(np.isfinite(mean)):
+        fail(args.scene, "non-finite pixels in Mitsuba's image")
+    mi.Bitmap(mean.astype(np.float32), mi.Bitmap.PixelFormat.RGB).write(args.out)
+    rec = {"spp": calls * args.chunk, "calls": calls, "seconds": seconds, "import_s": t_import,
+           "load_s": t_load, "jit_s": jit_total, "kernels_compiled": compiled_total,
+           "kernels_from_disk_cache": disk_total, "variant": args.variant, **first}
+    print(json.dumps(rec))
+
+
+def average(args):
+    mi = setup_mitsuba(args.variant)
+    import numpy as np
+    a = np.array(mi.Bitmap(args.a), dtype=np.float64)[:, :, :3]
+    b = np.array(mi.Bitmap(args.b), dtype=np.float64)[:, :, :3]
+    if a.shape != b.shape:
+        fail(args.b, f"size {b.shape[:2]} differs from {args.a}'s {a.shape[:2]}")
+    mi.Bitmap(((a + b) / 2).astype(np.float32), mi.Bitmap.PixelFormat.RGB).write(args.out)
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    sub = ap.add_subparsers(dest="cmd", required=True)
+    s = sub.add_parser("scene")
+    s.add_argument("json")
+    s.add_argument("outdir")
+    r = sub.add_parser("render")
+    r.add_argument("scene")
+    r.add_argument("--time", type=float, required=True)
+    r.add_argument("--out", required=True)
+    r.add_argument("--chunk", type=int, default=16)
+    r.add_argument("--seed", type=int, default=1)
+    r.add_argument("--variant", default="llvm_ad_rgb")
+    a = sub.add_parser("average")
+    a.add_argument("a")
+    a.add_argument("b")
+    a.add_argument("out")
+    a.add_argument("--variant", default="scalar_rgb")
+    args = ap.parse_args()
+    if args.cmd == "scene":
+        convert_scene(args.json, args.outdir)
+    elif args.cmd == "render":
+        render(args)
+    else:
+        average(args)
+
+
+if __name__ == "__main__":
+    main()
