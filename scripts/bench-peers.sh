@@ -94,6 +94,9 @@ for scene in $SCENES; do
   dir="$OUT/$scene"
   mkdir -p "$dir"
   "${MI[@]}" scene "$json" "$dir/mitsuba" >/dev/null
+  # Both renderers must see one scene: Quasar's Mitsuba importer reads the written XML back.
+  "$Q" import "$dir/mitsuba/scene.xml" --out "$dir/mitsuba/imported.json" 2> "$dir/mitsuba/import.log"
+  "${MI[@]}" same-scene "$json" "$dir/mitsuba/imported.json"
 
   # The reference: Quasar's path tracer, two halves with their own seeds, averaged; the
   # halves' relMSE / 4 is the noise the reference adds to every relMSE below.
@@ -187,7 +190,8 @@ for r in "${ROWS[@]}"; do
   set -- $r
   printf "%-20s %-16s %8s %9.2f %8.2f %11.4g %11.6g %11.6g\n" "$1" "$2" "$3" "$4" "$5" "$6" "$7" "$8"
 done
-echo "(seconds: each renderer's own clock, Quasar's from its start and Mitsuba's from before loading the scene;"
+echo "(quasar_pt: $PT_OPTS; quasar_photons: $PHOTON_OPTS; mitsuba_path: llvm_ad_rgb, path, $MI_CHUNK spp a call, seed $SEED;"
+echo " seconds: each renderer's own clock, Quasar's from its start and Mitsuba's from before loading the scene;"
 echo " wall_s: the whole process, Mitsuba's including Python's import of mitsuba)"
 echo
 echo "Mitsuba's JIT (seconds; code generation + LLVM compile, from Dr.Jit's kernel history):"

@@ -16,6 +16,9 @@
       rule (host/render/stop_policy.cpp: no new call once t + last call / 2 >= T). Prints one
       JSON record: spp, seconds, the JIT's code generation + LLVM compile time (from Dr.Jit's
       kernel history) and how many kernels came from its disk cache.
+  bench_peers.py same-scene SCENE.json IMPORTED.json
+      stops unless IMPORTED.json (`quasar import` of the written XML) is SCENE.json again: camera,
+      depth, each object's triangles, material and emission.
   bench_peers.py average A.exr B.exr OUT.exr
       the pixel mean of two images (the reference's two halves).
 
@@ -162,6 +165,56 @@ def convert_scene(path, outdir):
     print(out)
 
 
+def canonical(path, sc):
+    """A scene as what the renderers see: camera, depth, and per object its triangles (world
+    positions), material and emission; materials by value, names dropped."""
+    cam = sc["camera"]
+    pos = [float(x) for x in cam["position"]]
+    d = [float(b) - a for a, b in zip(pos, cam["look_at"])]
+    n = sum(x * x for x in d) ** 0.5
+    out = {"camera": pos + [x / n for x in d] + [float(x) for x in cam.get("up", [0, 1, 0])] +
+           [float(cam.get("fov", 45))] + [float(x) for x in cam.get("resolution", [512, 512])],
+           "max_depth": sc.get("render", {}).get("max_depth", 0), "objects": []}
+    mats = sc.get("materials", {})
+    for i, o in enumerate(sc.get("objects", [])):
+        if o.get("shape") == "quad":
+            tris = [[0, 1, 2], [0, 2, 3]]
+        elif o.get("shape") == "mesh" and "vertices" in o:
+            tris = o["indices"]
+        else:
+            fail(f"{path}: /objects/{i}/shape", "only quads and inline meshes are compared")
+        m = dict(mats[o["material"]])
+        m.setdefault("two_sided", True)
+        out["objects"].append({"triangles": [[float(c) for j in t for c in o["vertices"][j]] for t in tris],
+                               "material": m, "emission": o.get("emission")})
+    return out
+
+
+def close(a, b, where, problems):
+    if isinstance(a, dict) and isinstance(b, dict):
+        for k in sorted(set(a) | set(b)):
+            close(a.get(k), b.get(k), f"{where}/{k}", problems)
+    elif isinstance(a, list) and isinstance(b, list) and len(a) == len(b):
+        for i, (x, y) in enumerate(zip(a, b)):
+            close(x, y, f"{where}/{i}", problems)
+    elif isinstance(a, (int, float)) and isinstance(b, (int, float)) and not isinstance(a, bool):
+        if abs(a - b) > 1e-6 * max(1.0, abs(a), abs(b)):  # the PLY's float32 positions
+            problems.append(f"{where}: {a!r} against {b!r}")
+    elif a != b:
+        problems.append(f"{where}: {a!r} against {b!r}")
+
+
+def same_scene(args):
+    """The written Mitsuba scene, read back by Quasar's importer (quasar import), against the
+    original: the benchmark's two renderers must see one scene."""
+    a, b = (canonical(p, json.load(open(p))) for p in (args.original, args.imported))
+    problems = []
+    close(a, b, "", problems)
+    if problems:
+        fail(f"{args.imported} (quasar import of the Mitsuba scene) differs from {args.original}",
+             "; ".join(problems[:5]) + (f" and {len(problems) - 5} more" if len(problems) > 5 else ""))
+
+
 def setup_mitsuba(variant):
     import mitsuba as mi
     mi.set_variant(variant)
@@ -245,6 +298,9 @@ def main():
     r.add_argument("--chunk", type=int, default=16)
     r.add_argument("--seed", type=int, default=1)
     r.add_argument("--variant", default="llvm_ad_rgb")
+    c = sub.add_parser("same-scene")
+    c.add_argument("original")
+    c.add_argument("imported")
     a = sub.add_parser("average")
     a.add_argument("a")
     a.add_argument("b")
@@ -253,6 +309,8 @@ def main():
     args = ap.parse_args()
     if args.cmd == "scene":
         convert_scene(args.json, args.outdir)
+    elif args.cmd == "same-scene":
+        same_scene(args)
     elif args.cmd == "render":
         render(args)
     else:
