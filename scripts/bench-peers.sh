@@ -116,13 +116,19 @@ for scene in $SCENES; do
 
   # Mitsuba's JIT compile, measured apart from the timed runs: one call with an empty Dr.Jit
   # cache (a fresh HOME: Dr.Jit keeps it in ~/.drjit), then one that fills the user's cache
-  # so that the timed run below starts as Quasar's does after the reference (its program
-  # cache warm).
+  # so that the timed run below starts warm, as Quasar's does.
   cold_home="$(mktemp -d)"
   HOME="$cold_home" "${MI[@]}" render "$dir/mitsuba/scene.xml" --time 0.001 --chunk "$MI_CHUNK" \
     --out "$dir/jit_probe.exr" > "$dir/jit_cold.json"
   rm -rf "$cold_home"
   "${MI[@]}" render "$dir/mitsuba/scene.xml" --time 0.001 --chunk "$MI_CHUNK" --out "$dir/jit_probe.exr" > "$dir/jit_warm.json"
+
+  # Quasar's side of the same: one untimed pass of each setting fills its program cache and
+  # PoCL's kernel cache (the photon kernels are not in the reference's).
+  for opts in "$PT_OPTS" "$PHOTON_OPTS"; do
+    # shellcheck disable=SC2086
+    "$Q" render "$json" $opts --spp 1 --out "$dir/warm_up.exr" --quiet
+  done
 
   # The timed runs.
   for run in quasar_pt quasar_photons mitsuba_path; do
