@@ -36,7 +36,11 @@ def fail(where, msg):
     sys.exit(f"bench_peers: {where}: {msg}")
 
 
-def fmt(v):
+def fmt(v, where):
+    """Three numbers as Mitsuba's "x, y, z"; anything else (a texture, a wrong length) stops."""
+    if not (isinstance(v, list) and len(v) == 3 and
+            all(isinstance(x, (int, float)) and not isinstance(x, bool) for x in v)):
+        fail(where, f"three numbers expected (the Mitsuba writer takes no textures), not {json.dumps(v)}")
     return ", ".join(repr(float(x)) for x in v)
 
 
@@ -70,7 +74,19 @@ def convert_scene(path, outdir):
     for k in cam:
         if k not in {"position", "look_at", "up", "fov", "resolution"}:
             fail(f"{path}: /camera/{k}", "not supported by the Mitsuba writer of the benchmark")
-    w, h = cam.get("resolution", [512, 512])
+    for k in ("position", "look_at"):
+        if k not in cam:
+            fail(f"{path}: /camera/{k}", "missing")
+    origin = fmt(cam["position"], f"{path}: /camera/position")
+    target = fmt(cam["look_at"], f"{path}: /camera/look_at")
+    up = fmt(cam.get("up", [0, 1, 0]), f"{path}: /camera/up")
+    fov = cam.get("fov", 45)
+    if not isinstance(fov, (int, float)) or not 0 < fov < 180:
+        fail(f"{path}: /camera/fov", "a number of degrees in (0, 180) expected")
+    res = cam.get("resolution", [512, 512])
+    if not (isinstance(res, list) and len(res) == 2 and all(isinstance(x, int) and x > 0 for x in res)):
+        fail(f"{path}: /camera/resolution", "[width, height] expected")
+    w, h = res
     xml = ['<?xml version="1.0" encoding="utf-8"?>',
            f"<!-- Written by scripts/bench_peers.py from {os.path.basename(path)} for scripts/bench-peers.sh. -->",
            '<scene version="3.0.0">']
@@ -83,10 +99,9 @@ def convert_scene(path, outdir):
     xml += ['  <integrator type="path">', f'    <integer name="max_depth" value="{mdepth}"/>', "  </integrator>"]
     xml += ['  <sensor type="perspective">',
             '    <string name="fov_axis" value="y"/>',  # Quasar's fov is vertical
-            f'    <float name="fov" value="{float(cam.get("fov", 45))!r}"/>',
+            f'    <float name="fov" value="{float(fov)!r}"/>',
             '    <transform name="to_world">',
-            f'      <lookat origin="{fmt(cam["position"])}" target="{fmt(cam["look_at"])}" '
-            f'up="{fmt(cam.get("up", [0, 1, 0]))}"/>',
+            f'      <lookat origin="{origin}" target="{target}" up="{up}"/>',
             "    </transform>",
             '    <sampler type="independent"><integer name="sample_count" value="16"/></sampler>',
             '    <film type="hdrfilm">',
@@ -101,7 +116,7 @@ def convert_scene(path, outdir):
         where = f"{path}: /materials/{name}"
         keys = set(m) - {"two_sided"}
         if keys == {"diffuse"}:
-            inner = f'<bsdf type="diffuse"><rgb name="reflectance" value="{fmt(m["diffuse"])}"/></bsdf>'
+            inner = f'<bsdf type="diffuse"><rgb name="reflectance" value="{fmt(m["diffuse"], f"{where}/diffuse")}"/></bsdf>'
         elif keys == {"conductor"}:
             c = m["conductor"]
             for k in c:
@@ -109,8 +124,11 @@ def convert_scene(path, outdir):
                     fail(f"{where}/conductor/{k}", "not supported by the Mitsuba writer (eta, k, alpha)")
             if "eta" not in c or "k" not in c:
                 fail(f"{where}/conductor", "eta and k are required by the Mitsuba writer")
-            alpha = float(c.get("alpha", 0))
-            props = f'<rgb name="eta" value="{fmt(c["eta"])}"/><rgb name="k" value="{fmt(c["k"])}"/>'
+            alpha = c.get("alpha", 0)
+            if not isinstance(alpha, (int, float)) or not 0 <= alpha <= 1:
+                fail(f"{where}/conductor/alpha", "a number in [0, 1] expected")
+            alpha = float(alpha)
+            props = f'<rgb name="eta" value="{fmt(c["eta"], f"{where}/conductor/eta")}"/><rgb name="k" value="{fmt(c["k"], f"{where}/conductor/k")}"/>'
             if alpha > 0:
                 inner = (f'<bsdf type="roughconductor"><string name="distribution" value="ggx"/>'
                          f'<float name="alpha" value="{alpha!r}"/>{props}</bsdf>')
@@ -138,10 +156,13 @@ def convert_scene(path, outdir):
             verts, tris = o.get("vertices"), o.get("indices")
             if verts is None or tris is None:
                 fail(where, "the Mitsuba writer takes meshes with inline vertices and indices")
-            if any(len(t) != 3 for t in tris) or any(not (0 <= j < len(verts)) for t in tris for j in t):
+            if any(not isinstance(t, list) or len(t) != 3 for t in tris) or \
+                    any(not isinstance(j, int) or not (0 <= j < len(verts)) for t in tris for j in t):
                 fail(f"{where}/indices", "triangles of valid vertex indices expected")
         else:
             fail(f"{where}/shape", f'"{shape}" not supported by the Mitsuba writer (quad, mesh)')
+        for j, v in enumerate(verts):
+            fmt(v, f"{where}/vertices/{j}")
         mat = o.get("material")
         if mat not in sc.get("materials", {}):
             fail(f"{where}/material", f'unknown material "{mat}"')
@@ -156,7 +177,7 @@ def convert_scene(path, outdir):
             if set(e) != {"radiance"}:
                 fail(f"{where}/emission", "the Mitsuba writer takes {\"radiance\": [r, g, b]} only")
             # Both emit from the front, the side the winding's normal points to.
-            xml.append(f'    <emitter type="area"><rgb name="radiance" value="{fmt(e["radiance"])}"/></emitter>')
+            xml.append(f'    <emitter type="area"><rgb name="radiance" value="{fmt(e["radiance"], f"{where}/emission/radiance")}"/></emitter>')
         xml.append("  </shape>")
     xml.append("</scene>")
     out = os.path.join(outdir, "scene.xml")
