@@ -1,7 +1,9 @@
 // Declarations shared by the subcommand files of host/cli/.
 #pragma once
 #include <functional>
+#include <map>
 #include <string>
+#include <vector>
 
 namespace CLI {
 class App;
@@ -28,4 +30,13 @@ Subcommand register_compare(CLI::App& app);
 CLI::Validator finite_range(double lo, double hi);
 Subcommand register_aov(CLI::App& app);
 Subcommand register_import(CLI::App& app);  // cmd_import.cpp: Mitsuba XML to scene JSON
+
+// The -D/--define option of `render` and `import`: NAME=VALUE, a value for a
+// Mitsuba scene's $NAME (overriding its <default>); one option per value.
+constexpr const char* kDefineHelp =
+    "NAME=VALUE: a value for a Mitsuba scene's $NAME (overrides its <default>; repeat for several). JSON and glTF "
+    "scenes have no parameters: refused";
+// Splits the -D values into `out`; false (after printing the error) for one
+// without '=' or with an empty NAME.
+bool parse_defines(const std::vector<std::string>& defines, std::map<std::string, std::string>* out);
 }  // namespace quasar

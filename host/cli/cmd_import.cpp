@@ -23,17 +23,10 @@ Subcommand register_import(CLI::App& app) {
   s.app = app.add_subcommand("import", "convert a Mitsuba 3 XML scene to Quasar's scene JSON");
   s.app->add_option("scene", args->scene, "Mitsuba 3 scene (.xml)")->required();
   s.app->add_option("--out", args->out, "output scene JSON (default: print to stdout)");
-  s.app->add_option("-D,--define", args->defines, "NAME=VALUE: a value for the scene's $NAME (overrides <default>)");
+  s.app->add_option("-D,--define", args->defines, kDefineHelp);
   s.run = [args] {
     MitsubaImportOptions opt;
-    for (const std::string& d : args->defines) {
-      size_t eq = d.find('=');
-      if (eq == std::string::npos || eq == 0) {
-        std::fprintf(stderr, "error: --define %s: expected NAME=VALUE\n", d.c_str());
-        return 2;
-      }
-      opt.defines[d.substr(0, eq)] = d.substr(eq + 1);
-    }
+    if (!parse_defines(args->defines, &opt.defines)) return 2;
     if (!is_mitsuba_path(args->scene))
       throw SceneError(args->scene, "", "not a Mitsuba scene (expected a .xml file)");
     MitsubaImport im = import_mitsuba_file(args->scene, opt);

@@ -40,9 +40,23 @@ CLI::Validator finite_range(double lo, double hi) {
       "FLOAT in " + range);
 }
 
-static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& method, std::string& variant) {
+bool parse_defines(const std::vector<std::string>& defines, std::map<std::string, std::string>* out) {
+  for (const std::string& d : defines) {
+    const size_t eq = d.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      std::fprintf(stderr, "error: --define %s: expected NAME=VALUE\n", d.c_str());
+      return false;
+    }
+    (*out)[d.substr(0, eq)] = d.substr(eq + 1);
+  }
+  return true;
+}
+
+static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& method, std::string& variant,
+                               std::vector<std::string>& defines) {
   sub->add_option("scene", o.scene, "scene file (JSON, docs/scene-format.md; Mitsuba 3 XML: .xml; glTF 2.0: .gltf, .glb)")->required();
   sub->add_option("--camera", o.camera, "glTF scenes: the camera (node or camera name) to render from (default: the first)");
+  sub->add_option("-D,--define", defines, kDefineHelp);
   sub->add_option("--method", method, "pt (path tracing, the reference) | standard (photon maps, BDD) | qs (quasi-specular)")
       ->check(CLI::IsMember({"pt", "standard", "qs"}));
   sub->add_option("--bdd", o.bdd, "backward diffuse depth N (0..8)")->check(CLI::Range(0, 8));
@@ -104,8 +118,9 @@ int cli_main(int argc, char** argv) {
   auto* devices = app.add_subcommand("devices", "list OpenCL platforms and devices");
   RenderOptions ro;
   std::string method = "pt", variant = "main";
+  std::vector<std::string> defines;
   auto* render = app.add_subcommand("render", "render a scene to EXR and PNG");
-  add_render_options(render, ro, method, variant);
+  add_render_options(render, ro, method, variant, defines);
 
   std::string cd_scene = "scenes/cornell_box.json";
   int cd_spp = 64;
@@ -132,6 +147,7 @@ int cli_main(int argc, char** argv) {
                   : method == "standard" ? Method::Standard
                   : Method::QuasiSpecular;
       ro.variant = variant == "alt" ? Variant::Alt : Variant::Main;
+      if (!parse_defines(defines, &ro.defines)) return 2;
       return cmd_render(ro);
     }
     if (*check) return cmd_check_devices(cd_scene, cd_spp, cd_verbose, cd_device);

@@ -68,6 +68,7 @@ nlohmann::json checkpoint_header(const RenderOptions& opt, int width, int height
   h["scene"] = opt.scene;
   h["scene_sha256"] = hex(sha256(text.data(), text.size()));
   if (!opt.camera.empty()) h["camera"] = opt.camera;  // glTF scenes: which camera
+  if (!opt.defines.empty()) h["defines"] = opt.defines;  // Mitsuba scenes: the $NAME values
   h["method"] = method_name(opt.method);
   h["bdd"] = opt.bdd;
   h["variant"] = opt.variant == Variant::Alt ? "alt" : "main";

@@ -69,6 +69,7 @@ void set_up(const RenderOptions& opt_in, Setup& s) {
   SceneLimits limits;
   limits.confine_paths = opt_in.confine_paths;
   limits.camera = opt_in.camera;
+  limits.defines = opt_in.defines;
   s.scene = std::make_unique<Scene>(load_scene(opt_in.scene, limits));
   s.opt = resolve_options(opt_in, *s.scene);
   const RenderOptions& opt = s.opt;

@@ -1,6 +1,7 @@
 // Everything a user chooses for one render, as parsed by `quasar render`.
 #pragma once
 #include <cstdint>
+#include <map>
 #include <string>
 
 namespace quasar {
@@ -65,6 +66,7 @@ struct RenderOptions {
   std::string layers;           // multilayer EXR path ("" = <out>.layers.exr for photon methods)
   bool confine_paths = false;   // mesh and texture files only inside the scene's folder (SceneLimits)
   std::string camera;           // imported scenes (glTF): the camera by name, "" = the first (SceneLimits)
+  std::map<std::string, std::string> defines;  // Mitsuba scenes: $NAME values, -D NAME=VALUE (SceneLimits)
 };
 
 // The photon buffer capacity the options ask for.

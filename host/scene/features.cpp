@@ -10,7 +10,7 @@ uint32_t scene_features(const std::vector<Material>& materials, const std::vecto
     if (m.tex_kind == TEX_IMAGE) f |= FEAT_TEXTURE_IMAGE;
     if (m.ks[0] > 0.0f || m.ks[1] > 0.0f || m.ks[2] > 0.0f) f |= FEAT_LOBE;
     if (m.spec_kind == SPEC_MIRROR) f |= FEAT_MIRROR;
-    if (m.spec_kind == SPEC_DIELECTRIC) f |= FEAT_DIELECTRIC;
+    if (m.spec_kind == SPEC_DIELECTRIC || m.spec_kind == SPEC_THIN_DIELECTRIC) f |= FEAT_DIELECTRIC;
     if (m.qs_mask != 0) f |= FEAT_QS;
     if (m.mf_kind != MF_NONE) f |= FEAT_MICROFACET;
   }

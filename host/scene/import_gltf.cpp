@@ -9,8 +9,10 @@
 // collected by kind and reported as one warning per kind, with the places.
 #include "scene/import_gltf.h"
 
-// tinygltf's implementation lives in this file (its only user); images are
-// never decoded (Quasar reads textures by their URI), so no stb_image.
+// tinygltf's implementation lives in this file (its only user), without
+// stb_image: textures by URI are read by the scene loader, embedded ones
+// (a bufferView or a data: URI) decoded here with OpenImageIO
+// (texture_io.cpp) and handed to the loader with the scene.
 #define TINYGLTF_IMPLEMENTATION
 #define TINYGLTF_NO_STB_IMAGE
 #define TINYGLTF_NO_STB_IMAGE_WRITE
@@ -26,6 +28,7 @@
 
 #include "io/files.h"
 #include "scene/json_node.h"
+#include "scene/materials.h"
 #include "scene/scene.h"
 
 namespace quasar {
@@ -146,9 +149,15 @@ bool refuse_write(std::string* err, const std::string&, const std::vector<unsign
   return false;
 }
 
-// Leaves images undecoded: Quasar reads textures itself (by their URI).
-bool keep_image_undecoded(tinygltf::Image*, const int, std::string*, std::string*, int, int, const unsigned char*,
-                          int, void*) {
+// Leaves images undecoded (Quasar decodes the ones it uses), keeping the
+// bytes of a data: URI (tinygltf has decoded its base64); a bufferView's are
+// read from the buffer by Importer::embedded_image, with bounds checks.
+bool keep_image_encoded(tinygltf::Image* image, const int, std::string*, std::string*, int, int,
+                        const unsigned char* bytes, int size, void*) {
+  if (image->bufferView < 0 && bytes && size > 0) {
+    image->image.assign(bytes, bytes + size);
+    image->as_is = true;
+  }
   return true;
 }
 
@@ -173,6 +182,7 @@ class Importer {
   void add_light(int node, int light, const Mat4& world);
   std::string material_name(int material);  // converts on first use
   json convert_material(int index, const std::string& where, json* emission, json* medium);
+  int embedded_image(int image);  // decodes on first use; the index in GltfImport::images
   void choose_camera();
   void default_camera();
 
@@ -187,6 +197,7 @@ class Importer {
   json objects_ = json::array(), lights_ = json::array(), materials_ = json::object();
   std::map<int, std::string> mat_names_;
   std::map<int, json> mat_emission_, mat_medium_;
+  std::map<int, int> embedded_;  // glTF image -> GltfImport::images
   struct CameraUse {
     int node, camera;
     Mat4 world;
@@ -535,15 +546,22 @@ json Importer::convert_material(int index, const std::string& where, json* emiss
       note("transmission textures ignored", where + "/extensions/KHR_materials_transmission/transmissionTexture");
   }
   if (transmission > 0.0) {
-    // A dielectric: Quasar's is colourless and transmits fully.
+    // A dielectric: Quasar's is colourless and transmits fully. glTF's
+    // transmission is thin-walled (no refraction, KHR_materials_transmission)
+    // unless KHR_materials_volume gives it a thicknessFactor > 0 (its default
+    // is 0): that is Quasar's thin dielectric, which is smooth.
+    const bool solid = has_ext("KHR_materials_volume") &&
+                       number_or(ext.at("KHR_materials_volume"), "thicknessFactor", 0.0) > 0.0;
     json d = {{"ior", ior}};
-    if (alpha > 0) d["alpha"] = alpha;
+    if (solid && alpha > 0) d["alpha"] = alpha;
+    if (!solid) d["thin"] = true;
+    if (!solid && alpha > 0) note("roughness of thin-walled transmission ignored (a smooth thin dielectric)", pp + "/roughnessFactor");
     q["dielectric"] = d;
     q.erase("two_sided");
     if (transmission < 1.0) note("transmissionFactor below 1 taken as 1", where + "/extensions/KHR_materials_transmission");
     if (metallic > 0.0) note("metallic on a transmitting material ignored", pp + "/metallicFactor");
     if (pbr.baseColorTexture.index >= 0) note("base colour textures on transmitting materials ignored", pp + "/baseColorTexture");
-    if (has_ext("KHR_materials_volume")) {
+    if (solid) {
       const tinygltf::Value& v = ext.at("KHR_materials_volume");
       const double dist = number_or(v, "attenuationDistance", 0.0);  // absent = infinite
       double col[3] = {1, 1, 1};
@@ -557,7 +575,9 @@ json Importer::convert_material(int index, const std::string& where, json* emiss
       }
       if (v.Has("thicknessTexture")) note("thickness textures ignored", where + "/extensions/KHR_materials_volume");
     } else {
-      note("transmission without KHR_materials_volume (thin-walled in glTF) imported as solid glass", where);
+      note("transmission without KHR_materials_volume thicknessFactor > 0 is thin-walled in glTF: imported as a thin "
+           "dielectric, which does not refract (for solid glass give the volume a thickness; Blender: the glTF "
+           "Material Output's Thickness)", where);
     }
     if (base[0] < 1 || base[1] < 1 || base[2] < 1) note("base colour tint of transmitting materials ignored", pp + "/baseColorFactor");
     return q;
@@ -584,11 +604,11 @@ json Importer::convert_material(int index, const std::string& where, json* emiss
     if (src < 0 || size_t(src) >= g_.images.size()) fail("/textures/" + std::to_string(ti) + "/source", "no image");
     const tinygltf::Image& img = g_.images[size_t(src)];
     if (pbr.baseColorTexture.texCoord != 0) note("texture coordinate sets other than 0 taken as set 0", tp + "/texCoord");
-    if (img.uri.empty() || img.uri.rfind("data:", 0) == 0) {
-      note("embedded images (in a buffer or data: URI) ignored (baseColorFactor used); export textures as files",
-           "/images/" + std::to_string(src));
-    } else {
+    if (img.uri.empty() || img.uri.rfind("data:", 0) == 0)
+      diffuse = {{"texture", {{"embedded", embedded_image(src)}}}};  // in a bufferView or a data: URI
+    else
       diffuse = {{"texture", uri_decode(img.uri)}};
+    {
       if (base[0] != 1 || base[1] != 1 || base[2] != 1)
         note("baseColorFactor multiplying a base colour texture ignored", pp + "/baseColorFactor");
       if (pbr.baseColorTexture.extensions.count("KHR_texture_transform"))
@@ -615,6 +635,48 @@ json Importer::convert_material(int index, const std::string& where, json* emiss
   }
   q["plastic"] = {{"diffuse", diffuse}, {"ior", ior}, {"alpha", alpha}, {"nonlinear", false}};
   return q;
+}
+
+// An embedded image's encoded bytes (PNG or JPEG) decoded as the loader
+// decodes texture files (texture_io.cpp); errors name the image's place.
+int Importer::embedded_image(int image) {
+  auto it = embedded_.find(image);
+  if (it != embedded_.end()) return it->second;
+  const std::string ip = "/images/" + std::to_string(image);
+  const tinygltf::Image& img = g_.images[size_t(image)];
+  const unsigned char* bytes = nullptr;
+  size_t size = 0;
+  std::string from;
+  if (img.bufferView >= 0) {
+    const std::string bp = "/bufferViews/" + std::to_string(img.bufferView);
+    if (size_t(img.bufferView) >= g_.bufferViews.size())
+      fail(ip + "/bufferView", "bufferView " + std::to_string(img.bufferView) + " does not exist");
+    const tinygltf::BufferView& bv = g_.bufferViews[size_t(img.bufferView)];
+    if (bv.buffer < 0 || size_t(bv.buffer) >= g_.buffers.size()) fail(bp + "/buffer", "buffer " + std::to_string(bv.buffer) + " does not exist");
+    const std::vector<unsigned char>& data = g_.buffers[size_t(bv.buffer)].data;
+    if (bv.byteOffset > data.size() || bv.byteLength > data.size() - bv.byteOffset)
+      fail(bp, "bytes " + std::to_string(bv.byteOffset) + " + " + std::to_string(bv.byteLength) +
+                   " run past the end of buffer " + std::to_string(bv.buffer) + " (" + std::to_string(data.size()) +
+                   " bytes)");
+    bytes = data.data() + bv.byteOffset;
+    size = bv.byteLength;
+    from = "in bufferView " + std::to_string(img.bufferView);
+  } else {
+    bytes = img.image.data();
+    size = img.image.size();
+    from = "in a data: URI";
+  }
+  if (size == 0) fail(ip, "the embedded image (" + from + ") is empty");
+  ImageTexture t;
+  try {
+    t = decode_image_texture(bytes, size, file_ + " " + ip, opt_.max_texels);
+  } catch (const std::runtime_error& e) {
+    fail(ip, std::string("embedded image (") + from + "): " + e.what());
+  }
+  out_.images.push_back(std::move(t));
+  const int k = int(out_.images.size() - 1);
+  embedded_[image] = k;
+  return k;
 }
 
 void Importer::add_light(int node, int light, const Mat4& world) {
@@ -758,7 +820,7 @@ bool is_gltf_path(const std::string& path) {
 
 GltfImport import_gltf(const std::string& path, const GltfImportOptions& opt) {
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(keep_image_undecoded, nullptr);
+  loader.SetImageLoader(keep_image_encoded, nullptr);
   const size_t slash = path.find_last_of('/');
   FileGuard guard{slash == std::string::npos ? "" : path.substr(0, slash + 1), opt.confine_paths};
   loader.SetFsCallbacks({guarded_exists, guarded_expand, guarded_read, refuse_write, &guard});
@@ -773,7 +835,7 @@ GltfImport import_gltf(const std::string& path, const GltfImportOptions& opt) {
 GltfImport import_gltf_from_string(const std::string& text, const std::string& virtual_path,
                                    const std::string& base_dir, const GltfImportOptions& opt) {
   tinygltf::TinyGLTF loader;
-  loader.SetImageLoader(keep_image_undecoded, nullptr);
+  loader.SetImageLoader(keep_image_encoded, nullptr);
   FileGuard guard{base_dir, opt.confine_paths};
   loader.SetFsCallbacks({guarded_exists, guarded_expand, guarded_read, refuse_write, &guard});
   tinygltf::Model model;

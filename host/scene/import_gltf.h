@@ -8,12 +8,15 @@
 #include <utility>
 #include <vector>
 
+#include "scene/scene.h"
+
 namespace quasar {
 
 struct GltfImportOptions {
   std::string camera;  // the camera node's or the camera's name; "" = the first camera met in the node tree
   size_t max_triangles = size_t(1) << 24;  // SceneLimits::max_triangles, checked before the document is built
   bool confine_paths = false;              // SceneLimits::confine_paths: buffers only inside the file's folder
+  size_t max_texels = size_t(1) << 26;     // SceneLimits::max_texels, for each embedded image decoded
 };
 
 struct GltfImport {
@@ -22,6 +25,9 @@ struct GltfImport {
   // Where each part of `scene` came from: (Quasar JSON pointer, glTF JSON pointer),
   // e.g. ("/objects/3", "/nodes/5/mesh -> /meshes/2/primitives/0"), for messages.
   std::vector<std::pair<std::string, std::string>> origins;
+  // The embedded images (bufferView or data: URI) the scene uses, decoded;
+  // `scene` names them as {"texture": {"embedded": k}} (k an index here).
+  std::vector<ImageTexture> images;
 };
 
 // True for a path ending in .gltf or .glb (any case).

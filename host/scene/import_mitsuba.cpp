@@ -285,6 +285,7 @@ void Importer::substitute_parameters(pugi::xml_node scene) {
     params[d.attribute("name").value()] = d.attribute("value").value();
   }
   for (const auto& kv : opt_.defines) params[kv.first] = kv.second;
+  std::set<std::string> used;
   std::vector<pugi::xml_node> stack = {scene};
   while (!stack.empty()) {
     pugi::xml_node n = stack.back();
@@ -306,6 +307,7 @@ void Importer::substitute_parameters(pugi::xml_node scene) {
           fail(loc_of(n), "attribute " + std::string(a.name()) + "=\"" + v + "\": undefined parameter \"$" + key +
                               "\" (give it a <default> or define it on the command line)");
         r += it->second;
+        used.insert(key);
         i = j;
       }
       a.set_value(r.c_str());
@@ -313,6 +315,10 @@ void Importer::substitute_parameters(pugi::xml_node scene) {
     for (pugi::xml_node c : n.children())
       if (c.type() == pugi::node_element) stack.push_back(c);
   }
+  // A value given for a parameter the scene never uses is most likely a typo.
+  for (const auto& kv : opt_.defines)
+    if (!used.count(kv.first))
+      warnings_.push_back("-D " + kv.first + "=" + kv.second + ": the scene uses no $" + kv.first + " (ignored)");
 }
 
 double Importer::number_attr(const pugi::xml_node& n, const char* attr) const {
@@ -724,6 +730,9 @@ json Importer::convert_bsdf(Plugin& b, bool two_sided) {
     json d = {{"ior", ior}};
     if (t == "roughdielectric") roughness(b, d, true);
     if (t == "thindielectric") d["thin"] = true;
+    if (!(ior > 1.0) && t == "thindielectric")
+      fail(b.loc, b.what() + ": int_ior / ext_ior = " + fmt_num(ior) + " <= 1: Quasar's thin sheet is denser than "
+                      "what surrounds it");
     if (!(ior > 1.0))
       fail(b.loc, b.what() + ": int_ior / ext_ior = " + fmt_num(ior) +
                       " <= 1: Quasar's dielectric is denser inside (against the normal); flip the shape's normals "

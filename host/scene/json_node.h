@@ -10,6 +10,7 @@
 
 #include <initializer_list>
 #include <string>
+#include <vector>
 
 #include <nlohmann/json.hpp>
 
@@ -17,10 +18,15 @@
 
 namespace quasar {
 
+struct ImageTexture;
+
 struct SceneFileCtx {
   std::string file;      // the scene file, as named by the caller (messages)
   std::string base_dir;  // where relative paths in it start ("" = current directory)
   bool confine_paths = false;  // SceneLimits::confine_paths
+  // An imported glTF's embedded images, decoded (GltfImport::images): the
+  // textures {"embedded": k} refers to; none for a scene file.
+  const std::vector<ImageTexture>* embedded_images = nullptr;
 };
 
 class JNode {

@@ -21,15 +21,31 @@ void set3(float* dst, vec3 v) {
 }
 
 int add_texture(const JNode& node, Scene& scene, const SceneLimits& limits) {
-  const std::string path = resolve_scene_file(node);
-  for (size_t i = 0; i < scene.textures.size(); ++i)
-    if (scene.textures[i].path == path) return int(i);
   const size_t used = scene.texels.size() / 3;
+  const size_t room = limits.max_texels > used ? limits.max_texels - used : 0;
   ImageTexture t;
-  try {
-    t = load_image_texture(path, limits.max_texels > used ? limits.max_texels - used : 0);
-  } catch (const std::runtime_error& e) {
-    node.fail(e.what());
+  if (node.json().is_object()) {
+    // {"embedded": k}: image k embedded in an imported glTF, decoded by the importer.
+    node.allow_keys({"embedded"});
+    const std::vector<ImageTexture>* images = node.ctx().embedded_images;
+    if (!images || images->empty())
+      node.fail("{\"embedded\": k} names an image embedded in an imported glTF file; this scene has none");
+    const ImageTexture& src = (*images)[size_t(node.at("embedded").integer(0, int(images->size()) - 1))];
+    for (size_t i = 0; i < scene.textures.size(); ++i)
+      if (scene.textures[i].path == src.path) return int(i);
+    if (size_t(src.width) * size_t(src.height) > room)
+      node.fail("the embedded image " + src.path + " is " + std::to_string(src.width) + "x" +
+                std::to_string(src.height) + ", more texels than the scene's limit");
+    t = src;
+  } else {
+    const std::string path = resolve_scene_file(node);
+    for (size_t i = 0; i < scene.textures.size(); ++i)
+      if (scene.textures[i].path == path) return int(i);
+    try {
+      t = load_image_texture(path, room);
+    } catch (const std::runtime_error& e) {
+      node.fail(e.what());
+    }
   }
   TextureInfo info{};
   info.offset = int(scene.texels.size());
@@ -230,13 +246,19 @@ Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene,
     JNode d = j.at("dielectric");
     if (has_d || has_l || has_m || j.has("split"))
       d.fail("a dielectric is a material on its own: no \"diffuse\", \"lobe\", \"mirror\" or \"split\" beside it");
-    d.allow_keys({"ior"});
+    d.allow_keys({"ior", "thin"});
     JNode ior = d.at("ior");
     double eta = ior.number(1.0, 10.0);
     if (!(eta > 1.0)) ior.fail("ior must exceed 1");
     m.spec_kind = SPEC_DIELECTRIC;
     m.ior = float(eta);
     set3(m.km, v3s(1.0f));
+    if (d.boolean_or("thin", false)) {
+      // A thin sheet (Mitsuba's thindielectric, bsdf.h): the same from both sides.
+      if (j.has("two_sided") && !m.two_sided) j.at("two_sided").fail("a thin dielectric scatters on both sides");
+      m.spec_kind = SPEC_THIN_DIELECTRIC;
+      m.two_sided = 1;
+    }
     return m;
   }
 

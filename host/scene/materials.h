@@ -36,6 +36,9 @@ int transparent_sensor_material(Scene& scene);
 // are decoded from sRGB unless the file says it is linear; float formats are
 // taken as linear. Throws std::runtime_error with a plain message.
 ImageTexture load_image_texture(const std::string& path, size_t max_texels);
+// The same from an encoded PNG or JPEG in memory (glTF's embedded images);
+// `name` becomes the texture's path (its identity, for messages).
+ImageTexture decode_image_texture(const unsigned char* data, size_t size, const std::string& name, size_t max_texels);
 
 }  // namespace quasar
 

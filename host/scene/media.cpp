@@ -48,6 +48,9 @@ Medium parse_medium(const JNode& j) {
 void add_medium_boundary(const JNode& o, const Medium& medium, int first_prim, int count, Scene& scene) {
   const TriShade& sh0 = scene.shade[size_t(first_prim)];
   const Material& mat = scene.materials[size_t(sh0.material)];
+  if (mat.spec_kind == SPEC_THIN_DIELECTRIC)
+    o.at("material").fail("a thin dielectric cannot bound a medium (light crosses it without entering): use a "
+                          "solid dielectric or {\"index_matched\": true}");
   if (mat.spec_kind != SPEC_DIELECTRIC && mat.spec_kind != SPEC_NULL)
     o.at("material").fail("the boundary of a medium must be a dielectric or {\"index_matched\": true}");
   if (sh0.light >= 0) o.at("emission").fail("a medium's boundary cannot emit");

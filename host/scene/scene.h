@@ -10,6 +10,7 @@
 #define QUASAR_SCENE_SCENE_H
 
 #include <cstdint>
+#include <map>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -109,6 +110,9 @@ struct SceneLimits {
   bool confine_paths = false;
   // Imported scenes (glTF): the camera to use by name, "" = the first (`quasar render --camera`).
   std::string camera;
+  // Mitsuba scenes: values of their $NAME parameters, overriding <default>
+  // (`quasar render -D NAME=VALUE`); refused for the other formats.
+  std::map<std::string, std::string> defines;
 };
 
 // The most pixels of an image: the scene's "resolution" and --width x --height.
@@ -119,8 +123,11 @@ Scene load_scene(const std::string& path, const SceneLimits& limits = {});
 // '/'), for the loaders; throws SceneError naming the file when it is not a
 // readable regular file.
 std::string read_scene_file(const std::string& path, std::string* base_dir);
+// embedded_images: an imported glTF's decoded images (GltfImport::images),
+// which its textures name as {"embedded": k}.
 Scene load_scene_from_string(const std::string& json_text, const std::string& virtual_path,
-                             const std::string& base_dir, const SceneLimits& limits = {});
+                             const std::string& base_dir, const SceneLimits& limits = {},
+                             const std::vector<ImageTexture>* embedded_images = nullptr);
 
 }  // namespace quasar
 

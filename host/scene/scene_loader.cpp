@@ -439,8 +439,9 @@ SceneError::SceneError(const std::string& file, const std::string& json_path, co
       column_(column) {}
 
 Scene load_scene_from_string(const std::string& json_text, const std::string& virtual_path,
-                             const std::string& base_dir, const SceneLimits& limits) {
-  const SceneFileCtx ctx{virtual_path, base_dir, limits.confine_paths};
+                             const std::string& base_dir, const SceneLimits& limits,
+                             const std::vector<ImageTexture>* embedded_images) {
+  const SceneFileCtx ctx{virtual_path, base_dir, limits.confine_paths, embedded_images};
   nlohmann::json root_json = parse_json(json_text, virtual_path);
   const JNode root(root_json, "", ctx);
   root.allow_keys({"description", "camera", "split", "materials", "objects", "lights", "render"});
@@ -506,9 +507,13 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
 }
 
 Scene load_scene(const std::string& path, const SceneLimits& limits) {
-  if (is_mitsuba_path(path)) return load_mitsuba_scene(path, limits);
+  if (is_mitsuba_path(path)) return load_mitsuba_scene(path, limits, limits.defines);
   const std::string problem = input_file_problem(path);
   if (!problem.empty()) throw SceneError(path, "", "the scene " + problem);
+  if (!limits.defines.empty())
+    throw SceneError(path, "", "-D " + limits.defines.begin()->first +
+                                   "=...: values for $NAME parameters apply to Mitsuba scenes (.xml) only; a JSON or "
+                                   "glTF scene has none (edit the file)");
   if (is_gltf_path(path)) return load_imported_gltf(path, limits);
   if (!limits.camera.empty()) throw SceneError(path, "", "--camera NAME applies to imported scenes (.gltf, .glb) only");
   std::string base;
@@ -535,12 +540,13 @@ Scene load_imported_gltf(const std::string& path, const SceneLimits& limits) {
   opt.camera = limits.camera;
   opt.max_triangles = limits.max_triangles;
   opt.confine_paths = limits.confine_paths;
+  opt.max_texels = limits.max_texels;
   GltfImport imp = import_gltf(path, opt);
   size_t slash = path.find_last_of('/');
   std::string base = slash == std::string::npos ? "" : path.substr(0, slash + 1);
   Scene scene;
   try {
-    scene = load_scene_from_string(imp.scene.dump(), path, base, limits);
+    scene = load_scene_from_string(imp.scene.dump(), path, base, limits, &imp.images);
   } catch (const SceneError& e) {
     const std::string from = gltf_origin(imp, e.json_path());
     if (from.empty()) throw;

@@ -13,8 +13,9 @@
  *                 "Microfacet conductor" and "Plastic" below; a plastic's
  *                 diffuse part is its base under the coat);
  *   PART_SPEC     purely specular: a mirror (albedo km, times the conductor's
- *                 Fresnel for a smooth conductor) or a smooth dielectric
- *                 (exact unpolarised Fresnel, index ior inside, 1 outside).
+ *                 Fresnel for a smooth conductor), a smooth dielectric
+ *                 (exact unpolarised Fresnel, index ior inside, 1 outside)
+ *                 or a thin dielectric sheet (see "Thin dielectric" below).
  *
  * Directions are in the local shading frame, z = normal, wo and wi pointing
  * away from the surface. For a non-dielectric the caller has flipped the
@@ -83,7 +84,7 @@ typedef struct {
  * material does not have. A smooth dielectric is pure (its kd, ks, km are
  * ignored) and its specular part has albedo 1: it reflects or transmits all. */
 QFN float bsdf_part_albedo(const Bsdf* b, int part) {
-  int diel = b->spec_kind == SPEC_DIELECTRIC;
+  int diel = b->spec_kind == SPEC_DIELECTRIC || b->spec_kind == SPEC_THIN_DIELECTRIC;
 #if QF_MICROFACET
   /* A plastic's parts: the diffuse base (its albedo an upper bound) and the
    * coat, as the lobe (rough) or the mirror (smooth), whose reflectance is
@@ -304,6 +305,28 @@ QFN float bsdf_pdf(const Bsdf* b, vec3 wo, vec3 wi, int parts) {
   return p;
 }
 
+/* ---- Thin dielectric --------------------------------------------------------
+ * Mitsuba 3's thindielectric: a sheet of index ior (relative to the medium on
+ * both sides) so thin that a ray crossing it is not displaced. Each face
+ * reflects R = F(cos) (exact unpolarised Fresnel) and transmits T = 1 - R at
+ * the same angle on both faces, so the interreflections inside the sheet sum
+ * to geometric series:
+ *     R' = R + T^2 R (1 + R^2 + R^4 + ...) = R + T^2 R / (1 - R^2) = 2 R / (1 + R),
+ *     T' = T^2 (1 + R^2 + ...)             = T^2 / (1 - R^2)       = (1 - R) / (1 + R),
+ * R' + T' = 1 (no absorption). The reflection is the mirror direction, the
+ * transmission wi = -wo: no refraction, no change of medium and no radiance
+ * scaling (the ray leaves into the index it came from). The sheet is the same
+ * from both sides: the caller flips the frame to wo's side (wo.z > 0) as for
+ * any two-sided material. Like Mitsuba's, it blocks shadow rays: light
+ * reaches the far side only through sampled (specular) paths and photons. */
+
+/* R' at |cos| c for a sheet of relative index ior >= 1. */
+QFN float thin_dielectric_reflectance(float c, float ior) {
+  float cos_t;
+  float r = fresnel_dielectric(fabs(c), 1.0f, ior, &cos_t);
+  return 2.0f * r / (1.0f + r);
+}
+
 /* For a camera path, which carries radiance: transmission through a
  * dielectric from wi's side to wo's side scales radiance by
  * (eta_wo / eta_wi)^2 (Veach's thesis, section 5.2). bsdf_sample's weight is 1
@@ -392,6 +415,13 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
     s->pdf = 0.0f;
     s->part = PART_SPEC;
     vec3 refl = v3(-wo.x, -wo.y, wo.z);
+    if (b->spec_kind == SPEC_THIN_DIELECTRIC) {
+      /* Reflect with probability R', pass straight through with 1 - R'
+       * (thin_dielectric_reflectance); the weight R' / R' or T' / T' is 1. */
+      s->weight = v3s(1.0f / p);
+      s->wi = u1 < thin_dielectric_reflectance(wo.z, b->ior) ? refl : vneg(wo);
+      return 1;
+    }
     if (!diel) {
       s->wi = refl;
       s->weight = vscale(vmul(b->km, bsdf_surface_fresnel(b, wo.z)), 1.0f / p);

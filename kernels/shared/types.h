@@ -72,7 +72,8 @@ typedef struct {
  *   diffuse  Lambert, albedo kd (constant, checkerboard or image texture)
  *   lobe     energy-normalised Phong around the mirror direction, albedo ks,
  *            exponent phong_n:  f = ks (n+2)/(2 pi) cos^n(alpha)
- *   specular purely specular part: mirror (albedo km) or smooth dielectric (ior)
+ *   specular purely specular part: mirror (albedo km), smooth dielectric (ior)
+ *            or thin dielectric sheet (ior)
  * qs_mask says which non-specular parts are quasi-specular (Fs); the rest is Fd.
  * Microfacet materials (mf_kind != MF_NONE, bsdf.h, microfacet.h) reuse the
  * parts: a rough conductor's GGX lobe is the lobe part (albedo ks = its
@@ -82,7 +83,7 @@ typedef struct {
  * lobe part (rough, GGX) or the mirror (smooth), see bsdf.h. */
 typedef struct {
   float kd[3];
-  int spec_kind; /* SPEC_NONE, SPEC_MIRROR, SPEC_DIELECTRIC */
+  int spec_kind; /* SPEC_NONE, SPEC_MIRROR, SPEC_DIELECTRIC, SPEC_NULL, SPEC_THIN_DIELECTRIC */
   float ks[3];
   float phong_n;
   float km[3];
@@ -111,6 +112,7 @@ typedef struct {
 #define SPEC_MIRROR 1
 #define SPEC_DIELECTRIC 2
 #define SPEC_NULL 3 /* index-matched medium boundary: invisible to light (FEAT_MEDIA only) */
+#define SPEC_THIN_DIELECTRIC 4 /* a thin sheet of index ior: reflects, or passes straight through (bsdf.h) */
 #define TEX_CONST 0
 #define TEX_CHECKER 1
 #define TEX_IMAGE 2

@@ -275,19 +275,29 @@ TEST(GltfImport, TransmissionVolumeAndEmission) {
       {"extensions",
        {{"KHR_materials_transmission", {{"transmissionFactor", 1}}},
         {"KHR_materials_ior", {{"ior", 1.33}}},
-        {"KHR_materials_volume", {{"attenuationColor", {0.5, 1.0, 0.25}}, {"attenuationDistance", 2.0}}}}}};
+        {"KHR_materials_volume",
+         {{"thicknessFactor", 0.1}, {"attenuationColor", {0.5, 1.0, 0.25}}, {"attenuationDistance", 2.0}}}}}};
   GltfImport imp = import_doc(g);
   EXPECT_EQ(imp.scene["materials"]["glass"], json::parse(R"({"dielectric": {"ior": 1.33, "alpha": 0.04000000000000001}})"));
   const json& med = imp.scene["objects"][0]["medium"];
   expect_vec(med["sigma_s"], 0, 0, 0);
   expect_vec(med["sigma_a"], std::log(2.0) / 2, 0, std::log(4.0) / 2, 1e-12);
-  // Without the volume extension glTF means a thin wall: imported as solid, and said.
+  // A volume of thicknessFactor 0 (its default) is thin-walled in glTF: a
+  // thin dielectric, smooth (the roughness is dropped, and said), no medium.
+  g["materials"][0]["extensions"]["KHR_materials_volume"].erase("thicknessFactor");
+  imp = import_doc(g);
+  EXPECT_EQ(imp.scene["materials"]["glass"], json::parse(R"({"dielectric": {"ior": 1.33, "thin": true}})"));
+  EXPECT_FALSE(imp.scene["objects"][0].contains("medium"));
+  EXPECT_TRUE(has_warning(imp, "roughness of thin-walled transmission ignored (a smooth thin dielectric) "
+                               "(/materials/0/pbrMetallicRoughness/roughnessFactor)"));
+  // Without the volume extension too; and said, for Blender users who meant solid glass.
   g["materials"][0]["extensions"].erase("KHR_materials_volume");
   g["materials"][0]["pbrMetallicRoughness"]["roughnessFactor"] = 0;
   imp = import_doc(g);
-  EXPECT_EQ(imp.scene["materials"]["glass"], json::parse(R"({"dielectric": {"ior": 1.33}})"));
+  EXPECT_EQ(imp.scene["materials"]["glass"], json::parse(R"({"dielectric": {"ior": 1.33, "thin": true}})"));
   EXPECT_FALSE(imp.scene["objects"][0].contains("medium"));
-  EXPECT_TRUE(has_warning(imp, "imported as solid glass (/materials/0)"));
+  EXPECT_TRUE(has_warning(imp, "imported as a thin dielectric"));
+  EXPECT_FALSE(has_warning(imp, "roughness of thin-walled"));
   // Emission: emissiveFactor x emissiveStrength, W/(sr m^2); two-sided when the material is.
   g = square_gltf();
   g["materials"][0]["emissiveFactor"] = {1.0, 0.5, 0.25};
@@ -402,7 +412,8 @@ TEST(GltfImport, LoaderErrorsPointIntoTheGltf) {
   json g = square_gltf();
   g["materials"][0]["pbrMetallicRoughness"]["roughnessFactor"] = 0;  // a smooth dielectric loads today
   g["materials"][0]["extensions"] = {{"KHR_materials_transmission", {{"transmissionFactor", 1}}},
-                                     {"KHR_materials_volume", {{"attenuationColor", {0.5, 0.5, 0.5}}, {"attenuationDistance", 1}}}};
+                                     {"KHR_materials_volume",
+                                      {{"thicknessFactor", 1}, {"attenuationColor", {0.5, 0.5, 0.5}}, {"attenuationDistance", 1}}}};
   g["extensions"]["KHR_lights_punctual"]["lights"] = {{{"type", "point"}, {"intensity", 683.0}}};
   g["nodes"].push_back({{"translation", {0, 0, 2}}, {"extensions", {{"KHR_lights_punctual", {{"light", 0}}}}}});
   g["scenes"][0]["nodes"] = {0, 1};
@@ -492,7 +503,8 @@ TEST(GltfImport, BlenderMaterialsScene) {
   expect_vec(plastic["diffuse"], 0.6, 0.05, 0.05);
   EXPECT_NEAR(plastic["alpha"].get<double>(), 0.4 * 0.4, 1e-6);
   EXPECT_EQ(plastic["ior"], 1.5);
+  // Solid: Blender's glTF Material Output gives it KHR_materials_volume's thicknessFactor 0.9.
   EXPECT_EQ(m["glass"], json::parse(R"({"dielectric": {"ior": 1.5}})"));
-  EXPECT_TRUE(has_warning(imp, "imported as solid glass"));
+  EXPECT_FALSE(has_warning(imp, "thin"));
   EXPECT_EQ(m["white"], json::parse(R"({"diffuse": [0.699999988079071, 0.699999988079071, 0.699999988079071]})"));
 }

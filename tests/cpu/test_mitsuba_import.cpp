@@ -96,6 +96,11 @@ TEST(MitsubaImport, TodaysScenesLoad) {
     Scene sc = load_scene(kDir + name);
     EXPECT_FALSE(sc.lights.empty()) << name;
   }
+  // thindielectric: the loader once refused the importer's "thin" key.
+  Scene sc = load_scene(kDir + "thindielectric.xml");
+  int thin = 0;
+  for (const Material& m : sc.materials) thin += m.spec_kind == SPEC_THIN_DIELECTRIC;
+  EXPECT_EQ(thin, 1);
 }
 
 // Mitsuba looks along +z of to_world with +y up and +x on the image's left,

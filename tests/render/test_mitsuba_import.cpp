@@ -8,7 +8,8 @@
 // needed to run these tests.
 //
 // Running: cornell (pt and photons), specular, plastic (smooth and rough
-// alpha 0.1), twin (rough plastic alpha 0.25), roughconductor, environment, spot. The twin
+// alpha 0.1), twin (rough plastic alpha 0.25), roughconductor, environment, spot,
+// thindielectric. The twin
 // found that the rough coat's table held 1 - reflectance instead of the
 // transmittance (3-4 % bright, max|z| 9.6; host/scene/plastic_tables.cpp).
 // DISABLED_: roughdielectric (Quasar has no rough dielectric yet, issue 16).
@@ -108,5 +109,11 @@ TEST(MitsubaImport, EnvironmentMatchesMitsuba) {
   expect_matches_mitsuba("environment", pt_options(508, 16), 32);
 }
 TEST(MitsubaImport, SpotMatchesMitsuba) { expect_matches_mitsuba("spot", pt_options(509, 16), 32); }
+
+// A thindielectric pane (int_ior 1.9) in front of a diffuse sphere: seen
+// through, reflecting, and lighting the floor behind it.
+TEST(MitsubaImport, ThinDielectricMatchesMitsuba) {
+  expect_matches_mitsuba("thindielectric", pt_options(510, 16), 32);
+}
 
 }  // namespace quasar::test

@@ -1,0 +1,83 @@
+// A thin dielectric pane (bsdf.h "Thin dielectric") through every integrator:
+// scenes/cornell_box.json with a pane of thin glass (ior 2, so that its
+// reflection R' = 0.2 at normal incidence shows) standing in front of the
+// tall block, turned towards the red wall. The camera sees the block through
+// it and the red wall in it; the floor in front of it is lit through it,
+// which the path tracer finds only by BSDF sampling (the pane blocks shadow
+// rays, as Mitsuba's does) and the photon methods by photons crossing it.
+// Block z-tests against the path-traced reference, as in
+// test_microfacet_render.cpp.
+#include <algorithm>
+#include <fstream>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+#include "render_harness.h"
+
+namespace quasar::test {
+
+namespace {
+
+Scene pane_box() {
+  std::ifstream in(scene_path("cornell_box.json"));
+  std::stringstream ss;
+  ss << in.rdbuf();
+  nlohmann::json j = nlohmann::json::parse(ss.str());
+  j["materials"]["thin_glass"] = {{"dielectric", {{"ior", 2.0}, {"thin", true}}}};
+  j["objects"].push_back({{"name", "pane"},
+                          {"shape", "quad"},
+                          {"center", {0.43, 0.15, 0.14}},
+                          {"u", {0.10, 0.0, 0.04}},
+                          {"v", {0.0, 0.15, 0.0}},
+                          {"material", "thin_glass"}});
+  return load_scene_from_string(j.dump(), scene_path("cornell_box.json"), scene_path(""));
+}
+
+PassSet reference(const Scene& scene) {
+  RenderOptions pt;
+  pt.method = Method::PathTrace;
+  pt.seed = render_seed(1601);
+  pt.spp_per_pass = 64;
+  PassSet ref = render_passes(scene, pt, 16, 64, 64, kReflected);
+  expect_finite(ref);
+  return ref;
+}
+
+RenderOptions photon_options(Method m) {
+  RenderOptions o;
+  o.method = m;
+  o.bdd = 1;
+  o.photons = 200000;
+  o.seed = render_seed(1602);
+  o.spp_per_pass = 4;
+  o.radius = 0.0024;  // as test_microfacet_render.cpp
+  return o;
+}
+
+void expect_matches(const PassSet& got, const PassSet& ref, const std::string& what) {
+  expect_finite(got);
+  BlockComparison c = compare_blocks(got, ref, 8);
+  std::printf("%-40s relMSE %.2e (noise %.2e)  max|z| %.2f over %d blocks  mean ratio %.4f\n  largest:%s\n",
+              what.c_str(), c.rel_mse, c.noise_rel_mse, c.max_abs_z, c.blocks, c.mean_ratio, c.worst.c_str());
+  EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what;
+  EXPECT_LT(c.rel_mse, 1.5 * c.noise_rel_mse + 3e-4) << what;
+  EXPECT_NEAR(c.mean_ratio, 1.0, 0.02) << what;
+}
+
+}  // namespace
+
+TEST(ThinDielectricRender, PaneMatchesPathTracerInStandardAndQs) {
+  Scene scene = pane_box();
+  const auto it = std::find(scene.material_names.begin(), scene.material_names.end(), "thin_glass");
+  ASSERT_NE(it, scene.material_names.end());
+  ASSERT_EQ(scene.materials[size_t(it - scene.material_names.begin())].spec_kind, SPEC_THIN_DIELECTRIC);
+  EXPECT_TRUE(scene.features & FEAT_DIELECTRIC);
+  const PassSet ref = reference(scene);
+  expect_matches(render_passes(scene, photon_options(Method::Standard), 16, 64, 64, kReflected), ref,
+                 "thin pane standard bdd 1");
+  expect_matches(render_passes(scene, photon_options(Method::QuasiSpecular), 16, 64, 64, kReflected), ref,
+                 "thin pane qs bdd 1");
+}
+
+}  // namespace quasar::test
