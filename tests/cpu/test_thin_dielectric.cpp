@@ -169,15 +169,21 @@ std::string load_error(const std::string& text, std::string* where) {
 }  // namespace
 
 TEST(ThinDielectric, SceneKey) {
+  auto glass = [](const quasar::Scene& s) -> const Material& {
+    for (size_t i = 0; i < s.material_names.size(); ++i)
+      if (s.material_names[i] == "glass") return s.materials[i];
+    ADD_FAILURE() << "no material glass";
+    return s.materials[0];
+  };
   quasar::Scene s = quasar::load_scene_from_string(thin_scene(R"({"dielectric": {"ior": 1.5, "thin": true}})"), "inline.json", "");
-  const Material& m = s.materials[1];
+  const Material& m = glass(s);
   EXPECT_EQ(m.spec_kind, SPEC_THIN_DIELECTRIC);
   EXPECT_FLOAT_EQ(m.ior, 1.5f);
   EXPECT_EQ(m.two_sided, 1);
   EXPECT_EQ(m.qs_mask, 0);
   EXPECT_TRUE(s.features & FEAT_DIELECTRIC);
   s = quasar::load_scene_from_string(thin_scene(R"({"dielectric": {"ior": 1.5, "thin": false}})"), "inline.json", "");
-  EXPECT_EQ(s.materials[1].spec_kind, SPEC_DIELECTRIC);
+  EXPECT_EQ(glass(s).spec_kind, SPEC_DIELECTRIC);
 
   std::string where;
   std::string msg = load_error(thin_scene(R"({"dielectric": {"ior": 1.5, "thin": true}, "two_sided": false})"), &where);

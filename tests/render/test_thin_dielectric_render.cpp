@@ -1,12 +1,15 @@
 // A thin dielectric pane (bsdf.h "Thin dielectric") through every integrator:
-// scenes/cornell_box.json with a pane of thin glass (ior 2, so that its
-// reflection R' = 0.2 at normal incidence shows) standing in front of the
-// tall block, turned towards the red wall. The camera sees the block through
-// it and the red wall in it; the floor in front of it is lit through it,
-// which the path tracer finds only by BSDF sampling (the pane blocks shadow
-// rays, as Mitsuba's does) and the photon methods by photons crossing it.
-// Block z-tests against the path-traced reference, as in
-// test_microfacet_render.cpp.
+// a pane of thin glass (ior 2, so that its reflection R' = 0.2 at normal
+// incidence shows) standing in front of the tall block, turned towards the
+// red wall. The camera sees the block through it and the red wall in it; the
+// floor in front of it is lit through it, which the path tracer finds only by
+// BSDF sampling (the pane blocks shadow rays, as Mitsuba's does) and the
+// photon methods by photons crossing it. Block z-tests against the
+// path-traced reference, as in test_microfacet_render.cpp:
+//  - scenes/cornell_box.json with the pane, standard method;
+//  - scenes/cornell_microfacet.json with the pane, quasi-specular method: its
+//    polished gold block is Fs, so the pane's specular paths meet the split
+//    (in the plain box every part is Fd and qs is the standard method).
 #include <algorithm>
 #include <fstream>
 #include <sstream>
@@ -19,8 +22,9 @@ namespace quasar::test {
 
 namespace {
 
-Scene pane_box() {
-  std::ifstream in(scene_path("cornell_box.json"));
+// `file` (under scenes/) with the pane added.
+Scene pane_box(const std::string& file) {
+  std::ifstream in(scene_path(file));
   std::stringstream ss;
   ss << in.rdbuf();
   nlohmann::json j = nlohmann::json::parse(ss.str());
@@ -31,7 +35,13 @@ Scene pane_box() {
                           {"u", {0.10, 0.0, 0.04}},
                           {"v", {0.0, 0.15, 0.0}},
                           {"material", "thin_glass"}});
-  return load_scene_from_string(j.dump(), scene_path("cornell_box.json"), scene_path(""));
+  Scene scene = load_scene_from_string(j.dump(), scene_path(file), scene_path(""));
+  const auto it = std::find(scene.material_names.begin(), scene.material_names.end(), "thin_glass");
+  EXPECT_NE(it, scene.material_names.end());
+  if (it != scene.material_names.end())
+    EXPECT_EQ(scene.materials[size_t(it - scene.material_names.begin())].spec_kind, SPEC_THIN_DIELECTRIC);
+  EXPECT_TRUE(scene.features & FEAT_DIELECTRIC);
+  return scene;
 }
 
 PassSet reference(const Scene& scene) {
@@ -67,17 +77,19 @@ void expect_matches(const PassSet& got, const PassSet& ref, const std::string& w
 
 }  // namespace
 
-TEST(ThinDielectricRender, PaneMatchesPathTracerInStandardAndQs) {
-  Scene scene = pane_box();
-  const auto it = std::find(scene.material_names.begin(), scene.material_names.end(), "thin_glass");
-  ASSERT_NE(it, scene.material_names.end());
-  ASSERT_EQ(scene.materials[size_t(it - scene.material_names.begin())].spec_kind, SPEC_THIN_DIELECTRIC);
-  EXPECT_TRUE(scene.features & FEAT_DIELECTRIC);
+TEST(ThinDielectricRender, PaneInTheBoxStandard) {
+  Scene scene = pane_box("cornell_box.json");
   const PassSet ref = reference(scene);
   expect_matches(render_passes(scene, photon_options(Method::Standard), 16, 64, 64, kReflected), ref,
-                 "thin pane standard bdd 1");
+                 "thin pane, box, standard bdd 1");
+}
+
+TEST(ThinDielectricRender, PaneWithPolishedGoldQuasiSpecular) {
+  Scene scene = pane_box("cornell_microfacet.json");
+  EXPECT_TRUE(scene.features & FEAT_QS);  // the gold's lobe is Fs
+  const PassSet ref = reference(scene);
   expect_matches(render_passes(scene, photon_options(Method::QuasiSpecular), 16, 64, 64, kReflected), ref,
-                 "thin pane qs bdd 1");
+                 "thin pane, polished gold, qs bdd 1");
 }
 
 }  // namespace quasar::test
