@@ -23,7 +23,7 @@ Subcommand register_import(CLI::App& app) {
   s.app = app.add_subcommand("import", "convert a Mitsuba 3 XML scene to Quasar's scene JSON");
   s.app->add_option("scene", args->scene, "Mitsuba 3 scene (.xml)")->required();
   s.app->add_option("--out", args->out, "output scene JSON (default: print to stdout)");
-  s.app->add_option("-D,--define", args->defines, kDefineHelp);
+  s.app->add_option("-D,--define", args->defines, kDefineHelp)->allow_extra_args(false);
   s.run = [args] {
     MitsubaImportOptions opt;
     if (!parse_defines(args->defines, &opt.defines)) return 2;

@@ -56,7 +56,7 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
                                std::vector<std::string>& defines) {
   sub->add_option("scene", o.scene, "scene file (JSON, docs/scene-format.md; Mitsuba 3 XML: .xml; glTF 2.0: .gltf, .glb)")->required();
   sub->add_option("--camera", o.camera, "glTF scenes: the camera (node or camera name) to render from (default: the first)");
-  sub->add_option("-D,--define", defines, kDefineHelp);
+  sub->add_option("-D,--define", defines, kDefineHelp)->allow_extra_args(false);  // one each: `-D a=1 scene.xml` works
   sub->add_option("--method", method, "pt (path tracing, the reference) | standard (photon maps, BDD) | qs (quasi-specular)")
       ->check(CLI::IsMember({"pt", "standard", "qs"}));
   sub->add_option("--bdd", o.bdd, "backward diffuse depth N (0..8)")->check(CLI::Range(0, 8));

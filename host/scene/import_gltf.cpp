@@ -608,12 +608,10 @@ json Importer::convert_material(int index, const std::string& where, json* emiss
       diffuse = {{"texture", {{"embedded", embedded_image(src)}}}};  // in a bufferView or a data: URI
     else
       diffuse = {{"texture", uri_decode(img.uri)}};
-    {
-      if (base[0] != 1 || base[1] != 1 || base[2] != 1)
-        note("baseColorFactor multiplying a base colour texture ignored", pp + "/baseColorFactor");
-      if (pbr.baseColorTexture.extensions.count("KHR_texture_transform"))
-        note("KHR_texture_transform ignored", tp + "/extensions");
-    }
+    if (base[0] != 1 || base[1] != 1 || base[2] != 1)
+      note("baseColorFactor multiplying a base colour texture ignored", pp + "/baseColorFactor");
+    if (pbr.baseColorTexture.extensions.count("KHR_texture_transform"))
+      note("KHR_texture_transform ignored", tp + "/extensions");
   }
   bool coat = true;
   if (has_ext("KHR_materials_specular")) {

@@ -60,6 +60,9 @@ TEST(CliDefine, RenderTakesMitsubaParameters) {
   };
   Proc d = render(param, w / "d.exr", {"-D", "albedo=0.7"});
   ASSERT_EQ(d.rc, 0) << d.err;
+  Proc first = run(w, {"render", "-D", "albedo=0.7", param, "--out", w / "first.exr", "--spp", "4", "--quiet"});
+  ASSERT_EQ(first.rc, 0) << first.err;
+  expect_bit_identical(w / "first.exr", w / "d.exr");
   Proc l = render(param, w / "l.exr", {"--define", "albedo=0.7"});
   ASSERT_EQ(l.rc, 0) << l.err;
   Proc f = render(fixed, w / "f.exr", {});
@@ -96,8 +99,8 @@ TEST(CliDefine, RenderTakesMitsubaParameters) {
   EXPECT_NE(js.err.find(w.scene + ": -D albedo=...: values for $NAME parameters apply to Mitsuba scenes (.xml) only"),
             std::string::npos)
       << js.err;
-  // `quasar import` takes the same flags.
-  Proc im = run(w, {"import", param, "-D", "albedo=0.7", "--out", w / "room.json"});
+  // `quasar import` takes the same flags; a -D before the scene takes one value, not the scene too.
+  Proc im = run(w, {"import", "-D", "albedo=0.7", param, "--out", w / "room.json"});
   ASSERT_EQ(im.rc, 0) << im.err;
   EXPECT_NE(read_text(w / "room.json").find("0.7"), std::string::npos);
 }
