@@ -1,27 +1,189 @@
 // kdtree_build.cpp: left-balanced median kd-tree over photons (see the header).
 #include "photon/kdtree_build.h"
 
-#include <tbb/parallel_invoke.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
+#include <tbb/parallel_invoke.h>
 
 #include <algorithm>
 #include <climits>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
+#include <memory>
 #include <stdexcept>
 #include <string>
 
 namespace quasar {
 namespace {
 
+// Subtrees smaller than this are built by one task.
+constexpr long long kParallelGrain = 1 << 15;
+// Subtrees at least this large also split their two partitions between tasks.
+constexpr long long kParallelPartition = 1 << 20;
+// Photons per block of the parallel loops and of the radix sort's histograms.
+constexpr long long kBlock = 1 << 16;
+
+void check_input(const std::vector<Photon>& photons) {
+  if ((long long)photons.size() > INT_MAX)
+    throw std::invalid_argument("build_photon_kdtree: more than INT_MAX photons");
+  tbb::parallel_for(tbb::blocked_range<size_t>(0, photons.size(), kBlock), [&](const tbb::blocked_range<size_t>& r) {
+    for (size_t i = r.begin(); i < r.end(); ++i)
+      for (int a = 0; a < 3; ++a)
+        // A NaN has no place in an order (nth_element's strict weak order, the radix keys).
+        if (!std::isfinite(photons[i].pos[a]))
+          throw std::invalid_argument("build_photon_kdtree: photon " + std::to_string(i) +
+                                      " has a non-finite position");
+  });
+}
+
+// ---- The presorted build ----------------------------------------------------
+
+// A float as an unsigned integer in the same order, -0 and +0 the same key.
+uint32_t order_key(float f) {
+  if (f == 0.0f) f = 0.0f;
+  uint32_t u;
+  std::memcpy(&u, &f, 4);
+  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
+}
+
+float key_value(uint32_t k) {
+  uint32_t u = (k & 0x80000000u) ? (k & 0x7fffffffu) : ~k;
+  float f;
+  std::memcpy(&f, &u, 4);
+  return f;
+}
+
+// A photon as the build moves it: its coordinates as order keys and its
+// index. On axis a photons are ordered by (k[a], idx), one 64-bit compare.
+struct SortKey {
+  uint32_t k[3];
+  uint32_t idx;
+};
+
+uint64_t order_of(const SortKey& e, int axis) { return (uint64_t)e.k[axis] << 32 | e.idx; }
+
+// Stable LSD radix sort of in[0, n) on k[axis] (3 digits of 11 bits), in
+// parallel over blocks: per-block histograms, one prefix sum in (digit,
+// block) order, each block scatters its keys in order. Reads `in` once, ends
+// in out; `tmp` is scratch of n.
+void radix_sort(const SortKey* in, SortKey* out, SortKey* tmp, long long n, int axis) {
+  constexpr int kBits = 11, kDigits = 1 << kBits;
+  const long long blocks = (n + kBlock - 1) / kBlock;
+  std::vector<uint32_t> offs((size_t)(blocks * kDigits));
+  // Passes: in -> out, out -> tmp, tmp -> out.
+  const SortKey* src = in;
+  SortKey* dst[3] = {out, tmp, out};
+  for (int pass = 0; pass < 3; ++pass) {
+    const int shift = pass * kBits;
+    const uint32_t mask = kDigits - 1;
+    std::fill(offs.begin(), offs.end(), 0u);
+    tbb::parallel_for((long long)0, blocks, [&](long long b) {
+      uint32_t* h = &offs[(size_t)(b * kDigits)];
+      for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i) ++h[(src[i].k[axis] >> shift) & mask];
+    });
+    uint32_t sum = 0;
+    for (int d = 0; d < kDigits; ++d)
+      for (long long b = 0; b < blocks; ++b) {
+        uint32_t c = offs[(size_t)(b * kDigits + d)];
+        offs[(size_t)(b * kDigits + d)] = sum;
+        sum += c;
+      }
+    SortKey* to = dst[pass];
+    tbb::parallel_for((long long)0, blocks, [&](long long b) {
+      uint32_t* o = &offs[(size_t)(b * kDigits)];
+      for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i)
+        to[o[(src[i].k[axis] >> shift) & mask]++] = src[i];
+    });
+    src = to;
+  }
+}
+
+struct PresortedBuild {
+  SortKey* buf[2][3];     // per axis two arrays of n; a subtree's photons sorted on that axis
+  uint32_t* node_photon;  // out: the input index of each node's photon
+  uint8_t* node_axis;     // out: its split axis
+};
+
+// The photons of `in` (n of them, in order) that come before `split` on
+// `axis` go to lo[0, m) in order, those after it to hi[0, n - m - 1), the
+// median itself nowhere. Branch-free: every photon is written at both
+// cursors, the lower one going to a sink once its m are placed, the upper one
+// ending on hi[n - m - 1], a slot of this subtree nobody reads.
+void split_stable(const SortKey* in, long long n, int axis, uint64_t split, long long m, SortKey* lo, SortKey* hi) {
+  SortKey sink;
+  long long nl = 0, nh = 0;
+  for (long long i = 0; i < n; ++i) {
+    const SortKey e = in[i];
+    const uint64_t k = order_of(e, axis);
+    *(nl < m ? lo + nl : &sink) = e;
+    hi[nh] = e;
+    nl += k < split;
+    nh += k > split;
+  }
+}
+
+// The subtree of n photons rooted at `node`: on axis a its photons are
+// buf[(cur >> a) & 1][a][off[a], off[a] + n), sorted on a; the other buffer's
+// same range is free.
+void presorted(const PresortedBuild& b, long long n, long long node, long long off0, long long off1, long long off2,
+               unsigned cur) {
+  while (n > 0) {
+    const long long off[3] = {off0, off1, off2};
+    SortKey* in[3];
+    SortKey* out[3];
+    for (int a = 0; a < 3; ++a) {
+      in[a] = b.buf[(cur >> a) & 1][a] + off[a];
+      out[a] = b.buf[((cur >> a) & 1) ^ 1][a] + off[a];
+    }
+    // The bounds are the ends of the sorted arrays; ties go to the lowest axis
+    // (as widest_axis below).
+    float ext[3];
+    for (int a = 0; a < 3; ++a) ext[a] = key_value(in[a][n - 1].k[a]) - key_value(in[a][0].k[a]);
+    int axis = 0;
+    for (int a = 1; a < 3; ++a)
+      if (ext[a] > ext[axis]) axis = a;
+    const long long m = kdtree_left_size(n);
+    const SortKey median = in[axis][m];
+    b.node_photon[node] = median.idx;
+    b.node_axis[node] = (uint8_t)axis;
+    if (n == 1) return;
+    const int o1 = (axis + 1) % 3, o2 = (axis + 2) % 3;
+    const uint64_t split = order_of(median, axis);
+    auto part = [&](int a) { split_stable(in[a], n, axis, split, m, out[a], out[a] + m); };
+    if (n >= kParallelPartition) {
+      tbb::parallel_invoke([&] { part(o1); }, [&] { part(o2); });
+    } else {
+      part(o1);
+      part(o2);
+    }
+    cur ^= (1u << o1) | (1u << o2);
+    // Left child: [off, off + m) on every axis; right child: after the
+    // median on the split axis, from m on the partitioned ones.
+    long long roff[3];
+    for (int a = 0; a < 3; ++a) roff[a] = off[a] + m + (a == axis ? 1 : 0);
+    const long long nr = n - m - 1;
+    if (n >= kParallelGrain) {
+      tbb::parallel_invoke([=, &b] { presorted(b, m, 2 * node + 1, off0, off1, off2, cur); },
+                           [=, &b] { presorted(b, nr, 2 * node + 2, roff[0], roff[1], roff[2], cur); });
+      return;
+    }
+    presorted(b, m, 2 * node + 1, off0, off1, off2, cur);
+    n = nr;
+    node = 2 * node + 2;
+    off0 = roff[0];
+    off1 = roff[1];
+    off2 = roff[2];
+  }
+}
+
+// ---- The reference build ------------------------------------------------------
+
 // What nth_element moves: 16 bytes instead of a 48-byte Photon.
 struct Key {
   float p[3];
   uint32_t idx;
 };
-
-// Subtrees smaller than this are built by one task.
-constexpr long long kParallelGrain = 1 << 15;
 
 int widest_axis(const Key* k, long long n) {
   float lo[3] = {k[0].p[0], k[0].p[1], k[0].p[2]};
@@ -40,22 +202,23 @@ int widest_axis(const Key* k, long long n) {
 }
 
 // keys[0, n) become the subtree rooted at `node` of dst.
-void build(Key* keys, long long n, long long node, const Photon* src, Photon* dst) {
+void reference(Key* keys, long long n, long long node, const Photon* src, Photon* dst) {
   while (n > 0) {
     int axis = widest_axis(keys, n);
     long long m = kdtree_left_size(n);
-    std::nth_element(keys, keys + m, keys + n,
-                     [axis](const Key& a, const Key& b) { return a.p[axis] < b.p[axis]; });
+    std::nth_element(keys, keys + m, keys + n, [axis](const Key& a, const Key& b) {
+      return a.p[axis] < b.p[axis] || (a.p[axis] == b.p[axis] && a.idx < b.idx);
+    });
     dst[node] = src[keys[m].idx];
     dst[node].flags = axis;
     Key* right = keys + m + 1;
     long long nr = n - m - 1;
     if (n >= kParallelGrain) {
-      tbb::parallel_invoke([=] { build(keys, m, 2 * node + 1, src, dst); },
-                           [=] { build(right, nr, 2 * node + 2, src, dst); });
+      tbb::parallel_invoke([=] { reference(keys, m, 2 * node + 1, src, dst); },
+                           [=] { reference(right, nr, 2 * node + 2, src, dst); });
       return;
     }
-    build(keys, m, 2 * node + 1, src, dst);
+    reference(keys, m, 2 * node + 1, src, dst);
     keys = right;
     n = nr;
     node = 2 * node + 2;
@@ -66,34 +229,73 @@ void build(Key* keys, long long n, long long node, const Photon* src, Photon* ds
 
 long long kdtree_left_size(long long n) {
   if (n <= 1) return 0;
-  int h = 0;  // index of the last (possibly partial) level
-  while ((2LL << h) <= n) ++h;
+  const int h = 63 - __builtin_clzll((unsigned long long)n);  // index of the last (possibly partial) level
   long long full = (1LL << h) - 1;      // nodes above the last level
   long long last = n - full;            // nodes on the last level, 1 .. 2^h
   long long half = 1LL << (h - 1);      // of which the left subtree holds up to this
   return (full - 1) / 2 + std::min(last, half);
 }
 
+long long kdtree_build_scratch_bytes(long long n) {
+  // Two buffers of three key arrays and the node arrays (then the photons'
+  // copy, which is smaller).
+  return n * (long long)(2 * 3 * sizeof(SortKey) + sizeof(uint32_t) + sizeof(uint8_t));
+}
+
 void build_photon_kdtree(std::vector<Photon>& photons) {
+  check_input(photons);
   const long long n = (long long)photons.size();
-  if (n > INT_MAX) throw std::invalid_argument("build_photon_kdtree: more than INT_MAX photons");
+  if (n == 0) return;
+  auto blocks = [n](auto&& f) {
+    tbb::parallel_for(tbb::blocked_range<long long>(0, n, kBlock), [&](const tbb::blocked_range<long long>& r) {
+      for (long long i = r.begin(); i < r.end(); ++i) f(i);
+    });
+  };
+  // Not value-initialised: every element is written before it is read.
+  std::unique_ptr<SortKey[]> keys[2] = {std::unique_ptr<SortKey[]>(new SortKey[3 * n]),
+                                        std::unique_ptr<SortKey[]>(new SortKey[3 * n])};
+  std::unique_ptr<uint32_t[]> node_photon(new uint32_t[n]);
+  std::unique_ptr<uint8_t[]> node_axis(new uint8_t[n]);
+  PresortedBuild b;
+  for (int a = 0; a < 3; ++a) {
+    b.buf[0][a] = keys[0].get() + a * n;
+    b.buf[1][a] = keys[1].get() + a * n;
+  }
+  b.node_photon = node_photon.get();
+  b.node_axis = node_axis.get();
+  // The photons in input order, then sorted on each axis into buf[0]: an
+  // LSD sort is stable, so ties keep the input order, (k[a], idx). Axis 0
+  // last: its scratch holds the input.
+  SortKey* input = b.buf[1][0];
+  blocks([&](long long i) {
+    SortKey& e = input[i];
+    for (int a = 0; a < 3; ++a) e.k[a] = order_key(photons[(size_t)i].pos[a]);
+    e.idx = (uint32_t)i;
+  });
+  for (int a = 2; a >= 0; --a) radix_sort(input, b.buf[0][a], b.buf[1][a], n, a);
+  presorted(b, n, 0, 0, 0, 0, 0u);
+  for (auto& k : keys) k.reset();
+  // The photons in node order.
+  std::unique_ptr<Photon[]> src(new Photon[n]);
+  blocks([&](long long i) { src[i] = photons[(size_t)i]; });
+  blocks([&](long long i) {
+    Photon& p = photons[(size_t)i];
+    p = src[b.node_photon[i]];
+    p.flags = b.node_axis[i];
+  });
+}
+
+void build_photon_kdtree_reference(std::vector<Photon>& photons) {
+  check_input(photons);
+  const long long n = (long long)photons.size();
   if (n == 0) return;
   std::vector<Key> keys((size_t)n);
-  tbb::parallel_for(tbb::blocked_range<long long>(0, n, 1 << 16), [&](const tbb::blocked_range<long long>& r) {
-    for (long long i = r.begin(); i < r.end(); ++i) {
-      const Photon& p = photons[(size_t)i];
-      for (int a = 0; a < 3; ++a) {
-        // A NaN would break nth_element's strict weak order: undefined behaviour.
-        if (!std::isfinite(p.pos[a]))
-          throw std::invalid_argument("build_photon_kdtree: photon " + std::to_string(i) +
-                                      " has a non-finite position");
-        keys[(size_t)i].p[a] = p.pos[a];
-      }
-      keys[(size_t)i].idx = (uint32_t)i;
-    }
-  });
+  for (long long i = 0; i < n; ++i) {
+    for (int a = 0; a < 3; ++a) keys[(size_t)i].p[a] = photons[(size_t)i].pos[a];
+    keys[(size_t)i].idx = (uint32_t)i;
+  }
   std::vector<Photon> tree((size_t)n);
-  build(keys.data(), n, 0, photons.data(), tree.data());
+  reference(keys.data(), n, 0, photons.data(), tree.data());
   photons.swap(tree);
 }
 

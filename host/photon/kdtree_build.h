@@ -14,15 +14,33 @@ namespace quasar {
 
 // Median split of each subtree on the axis of largest extent of its bounding
 // box (Jensen 2001, ch. 6, "balancing"), so the tree has floor(log2 n) + 1
-// levels. Overwrites `flags` with the split axis (0, 1 or 2; every other bit
-// zero); all other fields are kept, photons are only permuted. Large
-// subtrees are built in parallel with TBB. Throws std::invalid_argument if a
-// position is not finite or there are more than INT_MAX photons (device
-// indices are int).
+// levels. Photons are ordered on an axis by (coordinate, index in the input
+// array): equal coordinates are no ambiguity, so the tree is a function of
+// the input array alone, whatever the algorithm or the thread count.
+// Overwrites `flags` with the split axis (0, 1 or 2; every other bit zero);
+// all other fields are kept, photons are only permuted. Throws
+// std::invalid_argument if a position is not finite or there are more than
+// INT_MAX photons (device indices are int).
+//
+// The build ranks the photons on each axis once (a parallel radix sort) and
+// then splits by stable partitions of the three rank-sorted arrays, so no
+// subtree is searched for its median or scanned for its bounds (O(n log n)
+// work in 12-byte moves; after Brown 2015, "Building a balanced k-d tree in
+// O(kn log n) time"). Large subtrees are built in parallel with TBB.
 void build_photon_kdtree(std::vector<Photon>& photons);
+
+// The same tree by the definition: nth_element on (coordinate, index) for
+// each subtree, after a scan of its bounds: the build before the ranked one,
+// with equal coordinates then left to nth_element. Kept as the reference for
+// tests and bench/bench_photons.cpp.
+void build_photon_kdtree_reference(std::vector<Photon>& photons);
 
 // Number of nodes in the left subtree of a left-balanced tree of n nodes
 // (exposed for tests).
 long long kdtree_left_size(long long n);
+
+// Host scratch bytes build_photon_kdtree needs for n photons, at its peak
+// (the output copy of the photons included), for --stats.
+long long kdtree_build_scratch_bytes(long long n);
 
 }  // namespace quasar
