@@ -236,33 +236,53 @@ long long kdtree_left_size(long long n) {
   return (full - 1) / 2 + std::min(last, half);
 }
 
-long long kdtree_build_scratch_bytes(long long n) {
-  // Two buffers of three key arrays and the node arrays (then the photons'
-  // copy, which is smaller).
-  return n * (long long)(2 * 3 * sizeof(SortKey) + sizeof(uint32_t) + sizeof(uint8_t));
+struct KdTreeBuilder::Scratch {
+  long long capacity = 0;
+  // Not value-initialised: every element is written before it is read.
+  std::unique_ptr<SortKey[]> keys[2];
+  std::unique_ptr<uint32_t[]> node_photon;
+  std::unique_ptr<uint8_t[]> node_axis;
+
+  void reserve(long long n) {
+    if (n <= capacity) return;
+    for (auto& k : keys) k.reset();
+    node_photon.reset();
+    node_axis.reset();
+    capacity = 0;
+    for (auto& k : keys) k.reset(new SortKey[3 * n]);
+    node_photon.reset(new uint32_t[n]);
+    node_axis.reset(new uint8_t[n]);
+    capacity = n;
+  }
+};
+
+KdTreeBuilder::KdTreeBuilder() : s_(std::make_unique<Scratch>()) {}
+KdTreeBuilder::~KdTreeBuilder() = default;
+
+long long KdTreeBuilder::bytes_per_photon() {
+  return (long long)(2 * 3 * sizeof(SortKey) + sizeof(uint32_t) + sizeof(uint8_t));
 }
 
-void build_photon_kdtree(std::vector<Photon>& photons) {
+long long KdTreeBuilder::scratch_bytes() const { return s_->capacity * bytes_per_photon(); }
+
+void KdTreeBuilder::build(const std::vector<Photon>& photons, std::vector<Photon>& tree) {
   check_input(photons);
   const long long n = (long long)photons.size();
+  tree.resize((size_t)n);
   if (n == 0) return;
   auto blocks = [n](auto&& f) {
     tbb::parallel_for(tbb::blocked_range<long long>(0, n, kBlock), [&](const tbb::blocked_range<long long>& r) {
       for (long long i = r.begin(); i < r.end(); ++i) f(i);
     });
   };
-  // Not value-initialised: every element is written before it is read.
-  std::unique_ptr<SortKey[]> keys[2] = {std::unique_ptr<SortKey[]>(new SortKey[3 * n]),
-                                        std::unique_ptr<SortKey[]>(new SortKey[3 * n])};
-  std::unique_ptr<uint32_t[]> node_photon(new uint32_t[n]);
-  std::unique_ptr<uint8_t[]> node_axis(new uint8_t[n]);
+  s_->reserve(n);
   PresortedBuild b;
   for (int a = 0; a < 3; ++a) {
-    b.buf[0][a] = keys[0].get() + a * n;
-    b.buf[1][a] = keys[1].get() + a * n;
+    b.buf[0][a] = s_->keys[0].get() + a * n;
+    b.buf[1][a] = s_->keys[1].get() + a * n;
   }
-  b.node_photon = node_photon.get();
-  b.node_axis = node_axis.get();
+  b.node_photon = s_->node_photon.get();
+  b.node_axis = s_->node_axis.get();
   // The photons in input order, then sorted on each axis into buf[0]: an
   // LSD sort is stable, so ties keep the input order, (k[a], idx). Axis 0
   // last: its scratch holds the input.
@@ -274,15 +294,18 @@ void build_photon_kdtree(std::vector<Photon>& photons) {
   });
   for (int a = 2; a >= 0; --a) radix_sort(input, b.buf[0][a], b.buf[1][a], n, a);
   presorted(b, n, 0, 0, 0, 0, 0u);
-  for (auto& k : keys) k.reset();
-  // The photons in node order.
-  std::unique_ptr<Photon[]> src(new Photon[n]);
-  blocks([&](long long i) { src[i] = photons[(size_t)i]; });
   blocks([&](long long i) {
-    Photon& p = photons[(size_t)i];
-    p = src[b.node_photon[i]];
+    Photon& p = tree[(size_t)i];
+    p = photons[b.node_photon[i]];
     p.flags = b.node_axis[i];
   });
+}
+
+void build_photon_kdtree(std::vector<Photon>& photons) {
+  KdTreeBuilder builder;
+  std::vector<Photon> tree;
+  builder.build(photons, tree);
+  photons.swap(tree);
 }
 
 void build_photon_kdtree_reference(std::vector<Photon>& photons) {

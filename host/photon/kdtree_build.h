@@ -6,6 +6,7 @@
 // the left subtree have coordinate <= it, those in the right subtree >= it.
 // kernels/shared/kdtree.h queries this layout on the host and on devices.
 #pragma once
+#include <memory>
 #include <vector>
 
 #include "kernels/shared/types.h"
@@ -29,6 +30,24 @@ namespace quasar {
 // O(kn log n) time"). Large subtrees are built in parallel with TBB.
 void build_photon_kdtree(std::vector<Photon>& photons);
 
+// The same build, keeping its scratch memory (and the caller the output's)
+// from one call to the next: a render's passes build trees of about the same
+// size, and fresh memory costs a page fault per 4 KiB on first touch.
+class KdTreeBuilder {
+ public:
+  KdTreeBuilder();
+  ~KdTreeBuilder();
+  // `tree` becomes the tree of `photons` (resized; its storage reused).
+  void build(const std::vector<Photon>& photons, std::vector<Photon>& tree);
+  // Scratch held now, and per photon of capacity (about 100 bytes).
+  long long scratch_bytes() const;
+  static long long bytes_per_photon();
+
+ private:
+  struct Scratch;
+  std::unique_ptr<Scratch> s_;
+};
+
 // The same tree by the definition: nth_element on (coordinate, index) for
 // each subtree, after a scan of its bounds: the build before the ranked one,
 // with equal coordinates then left to nth_element. Kept as the reference for
@@ -38,9 +57,5 @@ void build_photon_kdtree_reference(std::vector<Photon>& photons);
 // Number of nodes in the left subtree of a left-balanced tree of n nodes
 // (exposed for tests).
 long long kdtree_left_size(long long n);
-
-// Host scratch bytes build_photon_kdtree needs for n photons, at its peak
-// (the output copy of the photons included), for --stats.
-long long kdtree_build_scratch_bytes(long long n);
 
 }  // namespace quasar

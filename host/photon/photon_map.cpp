@@ -1,6 +1,7 @@
 #include "photon/photon_map.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cstdio>
 #include <stdexcept>
 
@@ -8,6 +9,15 @@
 #include "photon/photon_order.h"
 
 namespace quasar {
+
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point& t) {
+  auto now = std::chrono::steady_clock::now();
+  double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
+}  // namespace
 
 // Retraces of one pass before an overflowing photon buffer is an error.
 constexpr int kMaxOverflowRetries = 3;
@@ -47,6 +57,7 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
   p.photon_scale = (float)(1.0 / (double)n);
   p.max_photons = (int)capacity_;
   const int karg = dev_.set_args(kernel_, params_);
+  auto t = std::chrono::steady_clock::now();
   for (int attempt = 0;; ++attempt) {
     q.enqueueWriteBuffer(params_, CL_TRUE, 0, sizeof p, &p);
     kernel_.setArg(karg + 2, buf_);
@@ -84,24 +95,30 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
     allocate(need);
     p.max_photons = (int)need;
   }
+  c.trace_s = seconds_since(t);  // the counters' read-back waited for the last launch
   if (!photons_.empty()) q.enqueueReadBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
   prims_.assign(prims_buf_() ? photons_.size() : 0, -1);
   if (!prims_.empty()) q.enqueueReadBuffer(prims_buf_, CL_TRUE, 0, prims_.size() * sizeof(cl_int), prims_.data());
+  c.readback_s = seconds_since(t);
   if (deposited) deposited(photons_, prims_);
   canonical_photon_order(photons_);
+  c.order_s = seconds_since(t);
   // The faster layout for this BDD (bench/bench_tags, docs/method-notes.md):
   // at BDD 0 every camera vertex needs all components, and one tree holding
   // every tag is walked once (tag_start[0] = -1); at BDD >= 1 the vertices
   // before BDD need E0 and Eqc only, and one tree per component wins.
   if (opt_.bdd == 0) {
-    build_photon_kdtree(photons_);
+    builder_.build(photons_, tree_);
+    photons_.swap(tree_);
     tag_start_[0] = -1;
     tag_start_[1] = tag_start_[2] = 0;
     tag_start_[3] = (int)photons_.size();
   } else {
     per_component_trees();
   }
+  c.build_s = seconds_since(t);
   if (!photons_.empty()) q.enqueueWriteBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
+  c.upload_s = seconds_since(t);
   emitted_ = n;
   c.emitted = n;
   c.stored = (long long)photons_.size();
@@ -117,9 +134,9 @@ void PhotonMap::per_component_trees() {
     long long end = tag_start_[t];
     while (end < (long long)photons_.size() && photons_[end].tag == t) ++end;
     tag_start_[t + 1] = (int)end;
-    std::vector<Photon> tree(photons_.begin() + tag_start_[t], photons_.begin() + end);
-    build_photon_kdtree(tree);
-    std::copy(tree.begin(), tree.end(), photons_.begin() + tag_start_[t]);
+    std::vector<Photon> component(photons_.begin() + tag_start_[t], photons_.begin() + end);
+    builder_.build(component, tree_);
+    std::copy(tree_.begin(), tree_.end(), photons_.begin() + tag_start_[t]);
   }
 }
 

@@ -11,6 +11,7 @@
 
 #include "cl/runtime.h"
 #include "device/device_scene.h"
+#include "photon/kdtree_build.h"
 #include "kernels/shared/types.h"
 
 namespace quasar {
@@ -31,6 +32,10 @@ struct PhotonMapOptions {
 
 struct PhotonPassCounts {
   long long emitted = 0, stored = 0;
+  // Seconds of this pass: tracing (all launches, retraces included), the
+  // read-back of the records, the host's canonical order (and the
+  // `deposited` callback), the kd-tree build, the upload.
+  double trace_s = 0, readback_s = 0, order_s = 0, build_s = 0, upload_s = 0;
   // Paths a user max_depth ended, their power in units of an emitted
   // photon's, and paths that reached the safety bound (kernels/shared/path_depth.h).
   long long cut = 0, safety = 0;
@@ -58,6 +63,8 @@ class PhotonMap {
   const cl::Buffer& buffer() const { return buf_; }
   const std::vector<Photon>& photons() const { return photons_; }
   long long capacity() const { return capacity_; }
+  // Host memory the tree build keeps between passes (kdtree_build.h).
+  long long build_scratch_bytes() const { return builder_.scratch_bytes() + (long long)(tree_.capacity() * sizeof(Photon)); }
 
  private:
   void per_component_trees();
@@ -74,6 +81,8 @@ class PhotonMap {
   long long capacity_ = 0;
   size_t local_size_ = 64;
   std::vector<Photon> photons_;     // the last pass's, in tree order
+  std::vector<Photon> tree_;        // the build's output, swapped with photons_ (storage kept)
+  KdTreeBuilder builder_;
   long long emitted_ = 0;           // by the last pass
   int tag_start_[4] = {0, 0, 0, 0};  // per-component trees in photons_ (RenderParams.tag_start)
 };

@@ -46,6 +46,12 @@ void JobProgress::header(const Scene& scene, const Renderer& r, const ClContext&
                    b.from_cache ? "from cache" : "compiled", b.ms);
     for (auto& a : cl.allocations()) std::fprintf(stderr, "stats: buffer %-40s %12zu bytes\n", a.what.c_str(), a.bytes);
     std::fprintf(stderr, "stats: device memory allocated %.2f MiB\n", cl.allocated_bytes() / 1048576.0);
+    if (const PhotonMap* pm = r.photon_map())
+      std::fprintf(stderr, "stats: photon map: %zu bytes per photon record, %zu bytes per kd node (the tree is the "
+                   "record array, no child links); device buffer %lld photons (%.2f MiB); host build scratch "
+                   "%lld bytes per photon, kept between passes\n",
+                   sizeof(Photon), sizeof(Photon), pm->capacity(), pm->capacity() * (double)sizeof(Photon) / 1048576.0,
+                   KdTreeBuilder::bytes_per_photon() + (long long)sizeof(Photon));
   }
 }
 
@@ -56,6 +62,7 @@ bool JobProgress::wants_noise(double t) const {
 
 void JobProgress::pass(const Film& f, const PassStats& st, double t, double eta_s, double noise_rel_mse) {
   photon_cuts_.add(st);
+  photon_times_.add(st);
   // Said at once, not only in the summary: every such path cost
   // PATH_SAFETY_EVENTS events, and the render may crawl.
   if (!warned_safety_ && (f.safety_paths > 0 || photon_cuts_.safety > 0) && !o_.quiet) {
@@ -137,6 +144,15 @@ void JobProgress::run_summary(const Film& film, const ReduceStats& reduce) const
 }
 
 void JobProgress::error_summary(const Film& film, bool target_reached) const {
+  const PhotonTimeTotals& pt = photon_times_;
+  if (o_.stats && Comm::root() && pt.passes > 0 && pt.pass > 0) {
+    const double n = (double)pt.passes, trip = pt.readback + pt.order + pt.build + pt.upload;
+    auto pc = [&](double x) { return 100.0 * x / pt.pass; };
+    std::fprintf(stderr, "stats: photon passes (mean of %lld, %.3f s each): trace %.3f s (%.1f %%), host round trip "
+                 "%.3f s (%.1f %%: read-back %.3f s, order %.3f s, kd build %.3f s, upload %.3f s)\n",
+                 pt.passes, pt.pass / n, pt.trace / n, pc(pt.trace), trip / n, pc(trip), pt.readback / n,
+                 pt.order / n, pt.build / n, pt.upload / n);
+  }
   if (film.samples > 0 && (!o_.quiet || o_.stats)) print_error_budget(o_, film, photon_cuts_);
   if (o_.target_error > 0 && !o_.quiet)
     std::fprintf(stderr, "target error %.3g %s\n", o_.target_error,

@@ -27,6 +27,22 @@ struct PhotonCutTotals {
   }
 };
 
+// Where the photon passes' time went (--stats), summed over passes.
+struct PhotonTimeTotals {
+  long long passes = 0;
+  double pass = 0, trace = 0, readback = 0, order = 0, build = 0, upload = 0;
+  void add(const PassStats& st) {
+    if (st.photons_emitted == 0) return;
+    passes += 1;
+    pass += st.seconds;
+    trace += st.photon_trace_s;
+    readback += st.photon_readback_s;
+    order += st.photon_order_s;
+    build += st.photon_build_s;
+    upload += st.photon_upload_s;
+  }
+};
+
 class JobProgress {
  public:
   // `o`: the resolved options (quiet on ranks other than 0);
@@ -64,6 +80,7 @@ class JobProgress {
   long long reductions_ = 0;
   bool warned_safety_ = false;
   PhotonCutTotals photon_cuts_;
+  PhotonTimeTotals photon_times_;
 };
 
 }  // namespace quasar

@@ -156,6 +156,11 @@ void Renderer::photon_pass(long long pass, PassStats& st) {
   st.photons_cut = c.cut;
   st.photons_safety = c.safety;
   st.photon_cut_power = c.cut_power;
+  st.photon_trace_s = c.trace_s;
+  st.photon_readback_s = c.readback_s;
+  st.photon_order_s = c.order_s;
+  st.photon_build_s = c.build_s;
+  st.photon_upload_s = c.upload_s;
   st.photon_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

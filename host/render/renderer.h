@@ -21,6 +21,9 @@ struct PassStats {
   long long pass = 0;
   double seconds = 0.0;         // this pass
   double photon_seconds = 0.0;  // photon tracing + tree build
+  // Of which (photon/photon_map.h, PhotonPassCounts): the kernel, and the
+  // round trip through the host: read-back, canonical order, build, upload.
+  double photon_trace_s = 0, photon_readback_s = 0, photon_order_s = 0, photon_build_s = 0, photon_upload_s = 0;
   long long photons_emitted = 0, photons_stored = 0;
   // Photon paths a user max_depth ended, their power in units of an emitted
   // photon's (kernels/shared/types.h, PHOTON_STAT_*), and paths that reached
@@ -57,6 +60,8 @@ class Renderer {
   // The photons of the last pass, as the camera kernel sees them (kd-tree
   // order); empty for the path tracer.
   const std::vector<Photon>& photons() const;
+  // The photon map (null for the path tracer).
+  const PhotonMap* photon_map() const { return photon_map_.get(); }
 
   // The gather radius of pass `pass` (0-based), with progressive shrinking.
   double radius_for_pass(long long pass) const;
