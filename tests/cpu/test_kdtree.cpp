@@ -3,10 +3,12 @@
 // encoding, the gather filter, kernel normalisation and a plane furnace.
 // Seeds are fixed; QUASAR_TEST_SEED=<n> overrides them to reproduce a failure.
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <cstring>
 #include <random>
 #include <vector>
 
@@ -222,6 +224,57 @@ TEST(KdTree, PhotonsOnALine) {
   check_queries(axis_line, rng, 300, 1.0f);
   diagonal = build_from(diagonal);
   check_queries(diagonal, rng, 300, 1.0f);
+}
+
+// The parallel presorted build against the reference build (nth_element on
+// (coordinate, index) per subtree): the same photon at every node, bit for
+// bit, on one thread and on all, through a builder reused for a smaller and
+// a larger input. The clouds have many equal coordinates (a coarse grid on
+// the walls of a box, -0 and +0 mixed, whole clusters at one point), so the
+// order of ties decides the tree. Then radius and kNN queries against brute
+// force on the largest one.
+TEST(KdTree, ParallelBuildMatchesReference) {
+  std::mt19937 rng(test_seed(7));
+  std::uniform_int_distribution<int> g(0, 64);
+  auto cloud = [&](int n) {
+    std::vector<Photon> ph;
+    for (int i = 0; i < n; ++i) {
+      float a = g(rng) / 64.0f, b = g(rng) / 64.0f;
+      switch (i % 7) {
+        case 0: ph.push_back(make_photon(i, a, 0.0f, b)); break;
+        case 1: ph.push_back(make_photon(i, a, -0.0f, b)); break;  // the floor again, signed zero
+        case 2: ph.push_back(make_photon(i, 0.0f, a, b)); break;
+        case 3: ph.push_back(make_photon(i, 1.0f, a, -b)); break;
+        case 4: ph.push_back(make_photon(i, a, b, 1.0f)); break;
+        case 5: ph.push_back(make_photon(i, 0.5f, 0.5f, 0.5f)); break;  // one point, many photons
+        default: ph.push_back(make_photon(i, a - 0.5f, b * 3.0f, a * b)); break;
+      }
+    }
+    return ph;
+  };
+  KdTreeBuilder builder;
+  std::vector<Photon> tree;
+  for (int n : {200000, 4097, 1, 2, 3, 1000, 250000}) {
+    const std::vector<Photon> ph = cloud(n);
+    std::vector<Photon> want = ph;
+    build_photon_kdtree_reference(want);
+    check_tree(want, n);
+    if (::testing::Test::HasFatalFailure()) return;
+    std::vector<Photon> one_thread = ph;
+    tbb::task_arena(1).execute([&] { build_photon_kdtree(one_thread); });
+    builder.build(ph, tree);
+    ASSERT_EQ(tree.size(), want.size());
+    long long differ = 0, differ_1t = 0;
+    for (int i = 0; i < n; ++i) {
+      differ += std::memcmp(&tree[i], &want[i], sizeof(Photon)) != 0;
+      differ_1t += std::memcmp(&one_thread[i], &want[i], sizeof(Photon)) != 0;
+    }
+    EXPECT_EQ(differ, 0) << "nodes of " << n << " differing from the reference (builder reused, all threads)";
+    EXPECT_EQ(differ_1t, 0) << "nodes of " << n << " differing from the reference (one thread)";
+  }
+  check_tree(tree, 250000);
+  if (::testing::Test::HasFatalFailure()) return;
+  check_queries(tree, rng, 40, 1.0f);
 }
 
 TEST(KdTree, RejectsNonFinitePositions) {
