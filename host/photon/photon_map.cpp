@@ -4,6 +4,9 @@
 #include <chrono>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
+
+#include <unistd.h>
 
 #include "photon/kdtree_build.h"
 #include "photon/photon_order.h"
@@ -22,6 +25,37 @@ double seconds_since(std::chrono::steady_clock::time_point& t) {
 // Retraces of one pass before an overflowing photon buffer is an error.
 constexpr int kMaxOverflowRetries = 3;
 
+// Refuses a photon map the machine cannot hold, once its buffer is created
+// and before a pass fills it (a filled buffer would fail mid-render, or the
+// system would kill the process): the device's buffers, this one included,
+// against the device's memory, and on the host
+// the records read back, the tree and the build's scratch against the
+// machine's memory; a CPU device's buffers are host memory too.
+void PhotonMap::check_memory(long long capacity) const {
+  const double mib = 1048576.0;
+  const DeviceInfo& d = cl_.info();
+  const long long device = capacity * (long long)sizeof(Photon);
+  if ((double)cl_.allocated_bytes() > (double)d.global_mem) {
+    char m[320];
+    std::snprintf(m, sizeof m, "device out of memory: a photon buffer of %lld photons (%.1f MiB) brings the buffers "
+                  "allocated to %.1f MiB, more than %s's %.1f MiB (fewer --photons, or --max-stored)",
+                  capacity, device / mib, cl_.allocated_bytes() / mib, d.name.c_str(), d.global_mem / mib);
+    throw ClError(m);
+  }
+  const bool cpu = (d.type & CL_DEVICE_TYPE_CPU) != 0;
+  const long long per_photon = 2 * (long long)sizeof(Photon) + KdTreeBuilder::bytes_per_photon() +
+                               (cpu ? (long long)sizeof(Photon) : 0);
+  const double host = (double)capacity * (double)per_photon;
+  const double phys = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGE_SIZE);
+  if (phys > 0 && host > phys) {
+    char m[400];
+    std::snprintf(m, sizeof m, "host out of memory: a photon map of %lld photons needs %.1f MiB (%lld bytes per "
+                  "photon: records read back, kd-tree, build scratch%s), this machine has %.1f MiB (fewer --photons, "
+                  "or --max-stored)", capacity, host / mib, per_photon, cpu ? ", the CPU device's buffer" : "", phys / mib);
+    throw ClError(m);
+  }
+}
+
 // The photon records and, in sensor scenes, the triangle of each; elsewhere
 // the kernel gets a NULL pointer it never touches.
 void PhotonMap::allocate(long long capacity) {
@@ -39,6 +73,7 @@ PhotonMap::PhotonMap(ClContext& cl, const DeviceScene& dev, const std::string& p
   kernel_ = cl::Kernel(prog_, "photon_trace");
   local_size_ = work_group_size(kernel_, cl_);
   allocate(opt_.capacity);
+  check_memory(opt_.capacity);
   counters_ = cl_.buffer("photon counters", PHOTON_STAT_COUNT * sizeof(cl_uint));
   params_ = cl_.buffer("photon pass parameters", sizeof(RenderParams), nullptr, CL_MEM_READ_ONLY);
 }
@@ -93,6 +128,7 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
                  pass, stored, p.max_photons, need);
     if (attempt >= kMaxOverflowRetries) throw std::runtime_error("photon buffer keeps overflowing");
     allocate(need);
+    check_memory(need);
     p.max_photons = (int)need;
   }
   c.trace_s = seconds_since(t);  // the counters' read-back waited for the last launch

@@ -69,6 +69,7 @@ class PhotonMap {
  private:
   void per_component_trees();
   void allocate(long long capacity);
+  void check_memory(long long capacity) const;
 
   ClContext& cl_;
   const DeviceScene& dev_;

@@ -14,7 +14,9 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cmath>
 #include <cstring>
 #include <filesystem>
@@ -25,6 +27,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "cl/runtime.h"
 #include "image/image_io.h"
 #include "render/checkpoint.h"
 #include "tests/subprocess.h"
@@ -169,6 +172,27 @@ TEST(Production, RefusedPhotonBufferIsAClearError) {
   EXPECT_EQ(r.rc, 1) << r.err;
   EXPECT_NE(r.err.find("error: allocating photon buffer (40000000000 photons of"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("MiB exceeds the largest buffer"), std::string::npos) << r.err;
+  EXPECT_FALSE(fs::exists(w / "x.exr"));
+}
+
+// A photon map whose device buffer the device allows but whose host side
+// (records read back, kd-tree, build scratch: photon/photon_map.cpp) this
+// machine cannot hold is refused before the first pass, by name, exit 1.
+TEST(Production, PhotonMapBeyondHostMemoryIsAClearError) {
+  const DeviceInfo d = select_device("");
+  const double phys = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGE_SIZE);
+  // At least 200 bytes a photon on the host (2 x 48 + 101), at most 48 on the device.
+  const long long capacity = (long long)(phys / 190.0);
+  if (capacity > INT_MAX || (double)capacity * 48.0 > 0.9 * (double)std::min(d.max_alloc, d.global_mem))
+    GTEST_SKIP() << "no capacity fits " << d.name << "'s buffers but not this machine's memory";
+  Workdir w;
+  Proc r = run(w, render_args(w, w / "x.exr", {"--spp", "1", "--method", "standard", "--photons", "1000",
+                                               "--max-stored", std::to_string(capacity)}));
+  EXPECT_EQ(r.rc, 1) << r.err;
+  EXPECT_NE(r.err.find("error: host out of memory: a photon map of " + std::to_string(capacity) + " photons needs"),
+            std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("this machine has"), std::string::npos) << r.err;
+  EXPECT_EQ(r.err.find("pass 1"), std::string::npos) << "refused before the first pass: " << r.err;
   EXPECT_FALSE(fs::exists(w / "x.exr"));
 }
 
