@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <climits>
 #include <cstdio>
 #include <stdexcept>
 #include <string>
@@ -74,6 +75,10 @@ PhotonMap::PhotonMap(ClContext& cl, const DeviceScene& dev, const std::string& p
   local_size_ = work_group_size(kernel_, cl_);
   allocate(opt_.capacity);
   check_memory(opt_.capacity);
+  // Paths are numbered in 32 bits (the launch offset, the canonical order).
+  if (opt_.photons > INT_MAX)
+    throw ClError("--photons " + std::to_string(opt_.photons) + ": at most " + std::to_string(INT_MAX) +
+                  " photons a pass (the photon kernel numbers its paths in 32 bits)");
   counters_ = cl_.buffer("photon counters", PHOTON_STAT_COUNT * sizeof(cl_uint));
   params_ = cl_.buffer("photon pass parameters", sizeof(RenderParams), nullptr, CL_MEM_READ_ONLY);
 }
