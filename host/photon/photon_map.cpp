@@ -1,16 +1,61 @@
 #include "photon/photon_map.h"
 
 #include <algorithm>
+#include <chrono>
+#include <climits>
 #include <cstdio>
 #include <stdexcept>
+#include <string>
+
+#include <unistd.h>
 
 #include "photon/kdtree_build.h"
 #include "photon/photon_order.h"
 
 namespace quasar {
 
+namespace {
+double seconds_since(std::chrono::steady_clock::time_point& t) {
+  auto now = std::chrono::steady_clock::now();
+  double s = std::chrono::duration<double>(now - t).count();
+  t = now;
+  return s;
+}
+}  // namespace
+
 // Retraces of one pass before an overflowing photon buffer is an error.
 constexpr int kMaxOverflowRetries = 3;
+
+// Refuses a photon map the machine cannot hold, once its buffer is created
+// and before a pass fills it (a filled buffer would fail mid-render, or the
+// system would kill the process): the device's buffers, this one included,
+// against the device's memory, and on the host
+// the records read back, the tree and the build's scratch against the
+// machine's memory; a CPU device's buffers are host memory too.
+void PhotonMap::check_memory(long long capacity) const {
+  const double mib = 1048576.0;
+  const DeviceInfo& d = cl_.info();
+  const long long device = capacity * (long long)sizeof(Photon);
+  if ((double)cl_.allocated_bytes() > (double)d.global_mem) {
+    char m[320];
+    std::snprintf(m, sizeof m, "device out of memory: a photon buffer of %lld photons (%.1f MiB) brings the buffers "
+                  "allocated to %.1f MiB, more than %s's %.1f MiB (fewer --photons, or --max-stored)",
+                  capacity, device / mib, cl_.allocated_bytes() / mib, d.name.c_str(), d.global_mem / mib);
+    throw ClError(m);
+  }
+  const bool cpu = (d.type & CL_DEVICE_TYPE_CPU) != 0;
+  const long long per_photon = 2 * (long long)sizeof(Photon) + KdTreeBuilder::bytes_per_photon() +
+                               (cpu ? (long long)sizeof(Photon) : 0);
+  const double host = (double)capacity * (double)per_photon;
+  const double phys = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGE_SIZE);
+  if (phys > 0 && host > phys) {
+    char m[400];
+    std::snprintf(m, sizeof m, "host out of memory: a photon map of %lld photons needs %.1f MiB (%lld bytes per "
+                  "photon: records read back, kd-tree, build scratch%s), this machine has %.1f MiB (fewer --photons, "
+                  "or --max-stored)", capacity, host / mib, per_photon, cpu ? ", the CPU device's buffer" : "", phys / mib);
+    throw ClError(m);
+  }
+}
 
 // The photon records and, in sensor scenes, the triangle of each; elsewhere
 // the kernel gets a NULL pointer it never touches.
@@ -29,6 +74,11 @@ PhotonMap::PhotonMap(ClContext& cl, const DeviceScene& dev, const std::string& p
   kernel_ = cl::Kernel(prog_, "photon_trace");
   local_size_ = work_group_size(kernel_, cl_);
   allocate(opt_.capacity);
+  check_memory(opt_.capacity);
+  // Paths are numbered in 32 bits (the launch offset, the canonical order).
+  if (opt_.photons > INT_MAX)
+    throw ClError("--photons " + std::to_string(opt_.photons) + ": at most " + std::to_string(INT_MAX) +
+                  " photons a pass (the photon kernel numbers its paths in 32 bits)");
   counters_ = cl_.buffer("photon counters", PHOTON_STAT_COUNT * sizeof(cl_uint));
   params_ = cl_.buffer("photon pass parameters", sizeof(RenderParams), nullptr, CL_MEM_READ_ONLY);
 }
@@ -47,6 +97,7 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
   p.photon_scale = (float)(1.0 / (double)n);
   p.max_photons = (int)capacity_;
   const int karg = dev_.set_args(kernel_, params_);
+  auto t = std::chrono::steady_clock::now();
   for (int attempt = 0;; ++attempt) {
     q.enqueueWriteBuffer(params_, CL_TRUE, 0, sizeof p, &p);
     kernel_.setArg(karg + 2, buf_);
@@ -82,26 +133,33 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
                  pass, stored, p.max_photons, need);
     if (attempt >= kMaxOverflowRetries) throw std::runtime_error("photon buffer keeps overflowing");
     allocate(need);
+    check_memory(need);
     p.max_photons = (int)need;
   }
+  c.trace_s = seconds_since(t);  // the counters' read-back waited for the last launch
   if (!photons_.empty()) q.enqueueReadBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
   prims_.assign(prims_buf_() ? photons_.size() : 0, -1);
   if (!prims_.empty()) q.enqueueReadBuffer(prims_buf_, CL_TRUE, 0, prims_.size() * sizeof(cl_int), prims_.data());
+  c.readback_s = seconds_since(t);
   if (deposited) deposited(photons_, prims_);
   canonical_photon_order(photons_);
+  c.order_s = seconds_since(t);
   // The faster layout for this BDD (bench/bench_tags, docs/method-notes.md):
   // at BDD 0 every camera vertex needs all components, and one tree holding
   // every tag is walked once (tag_start[0] = -1); at BDD >= 1 the vertices
   // before BDD need E0 and Eqc only, and one tree per component wins.
   if (opt_.bdd == 0) {
-    build_photon_kdtree(photons_);
+    builder_.build(photons_, tree_);
+    photons_.swap(tree_);
     tag_start_[0] = -1;
     tag_start_[1] = tag_start_[2] = 0;
     tag_start_[3] = (int)photons_.size();
   } else {
     per_component_trees();
   }
+  c.build_s = seconds_since(t);
   if (!photons_.empty()) q.enqueueWriteBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
+  c.upload_s = seconds_since(t);
   emitted_ = n;
   c.emitted = n;
   c.stored = (long long)photons_.size();
@@ -117,9 +175,9 @@ void PhotonMap::per_component_trees() {
     long long end = tag_start_[t];
     while (end < (long long)photons_.size() && photons_[end].tag == t) ++end;
     tag_start_[t + 1] = (int)end;
-    std::vector<Photon> tree(photons_.begin() + tag_start_[t], photons_.begin() + end);
-    build_photon_kdtree(tree);
-    std::copy(tree.begin(), tree.end(), photons_.begin() + tag_start_[t]);
+    std::vector<Photon> component(photons_.begin() + tag_start_[t], photons_.begin() + end);
+    builder_.build(component, tree_);
+    std::copy(tree_.begin(), tree_.end(), photons_.begin() + tag_start_[t]);
   }
 }
 
