@@ -14,6 +14,18 @@ std::string program_options(uint32_t features, bool fast_math) {
   return o;
 }
 
+void set_analytic_record(const TriShade& sh, TriVerts* tv) {
+  if (!(sh.flags & (TRI_SPHERE | TRI_DISK))) return;
+  const bool sphere = (sh.flags & TRI_SPHERE) != 0;
+  tv->kind = sphere ? PRIM_SPHERE : PRIM_DISK;
+  for (int a = 0; a < 3; ++a) {
+    tv->p0[a] = sh.n0[a];
+    tv->p1[a] = sphere ? (a == 0 ? sh.uv[0] : 0.0f) : sh.n1[a];
+    tv->p2[a] = !sphere && a == 0 ? sh.uv[0] : 0.0f;
+  }
+  tv->pad1 = 0;
+}
+
 DeviceScene::DeviceScene(const Scene& scene, ClContext& cl) : features(scene.features) {
   bvh = build_bvh(scene.tri_pos.data(), scene.triangle_count());
   // Shading data follows the traversal order, and `prim` becomes the leaf
@@ -28,6 +40,7 @@ DeviceScene::DeviceScene(const Scene& scene, ClContext& cl) : features(scene.fea
     shade[i] = scene.shade[bvh.tris[i].prim];
     if (is_sensor[bvh.tris[i].prim]) shade[i].flags |= TRI_SENSOR;
     bvh.tris[i].prim = (int)i;
+    set_analytic_record(shade[i], &bvh.tris[i]);
   }
   for (int a = 0; a < 3; ++a) center[a] = scene.bound_center[a];
   radius = (float)std::max(scene.bound_radius, 1e-6);

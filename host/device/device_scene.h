@@ -31,6 +31,10 @@ struct DeviceScene {
   int set_args(cl::Kernel& k, cl::Buffer& params) const;
 };
 
+// The traversal record of an exact sphere or disk (TriShade flags TRI_SPHERE,
+// TRI_DISK) from its shading data (types.h, TriVerts); triangles unchanged.
+void set_analytic_record(const TriShade& sh, TriVerts* tv);
+
 // The work-group size for a kernel of the render: at most kMaxWorkGroup.
 // Left to itself PoCL picks 4096 work-items, and their private arrays
 // (traversal and kNN stacks) overflow its thread stack.

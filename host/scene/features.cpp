@@ -19,6 +19,7 @@ uint32_t scene_features(const std::vector<Material>& materials, const std::vecto
     if (l.kind == LIGHT_DIRECTIONAL) f |= FEAT_DIRECTIONAL_LIGHT;
     if (l.kind == LIGHT_SPOT) f |= FEAT_SPOT_LIGHT;
     if (l.kind == LIGHT_ENVIRONMENT) f |= FEAT_ENVIRONMENT_LIGHT;
+    if (l.kind == LIGHT_SPHERE || l.kind == LIGHT_DISK) f |= FEAT_ANALYTIC;
   }
   return f;
 }
@@ -32,6 +33,7 @@ std::string feature_names(uint32_t mask) {
       {FEAT_MEDIA, "media"},              {FEAT_SENSORS, "sensors"},
       {FEAT_MICROFACET, "microfacet"},
       {FEAT_SPOT_LIGHT, "spot"},          {FEAT_ENVIRONMENT_LIGHT, "environment"},
+      {FEAT_ANALYTIC, "analytic"},
   };
   std::string s;
   for (const auto& n : kNames) {

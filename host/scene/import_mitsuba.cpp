@@ -846,6 +846,20 @@ TriMesh Importer::shape_mesh(Plugin& s, const M4& to_world, json* sphere) {
       m.idx.insert(m.idx.end(), {base, base + 1, base + 2, base + 3, base, base + 2});
     }
   } else if (t == "disk") {
+    // An exact disk (FEAT_ANALYTIC) when to_world keeps it a circle (its
+    // first two columns orthogonal and of one length), else a fan.
+    D3 c0 = d3(to_world.m[0][0], to_world.m[1][0], to_world.m[2][0]);
+    D3 c1 = d3(to_world.m[0][1], to_world.m[1][1], to_world.m[2][1]);
+    const double l0 = length(c0), l1 = length(c1);
+    if (l0 > 0 && std::fabs(l0 - l1) <= 1e-6 * l0 && std::fabs(dot(c0, c1)) <= 1e-6 * l0 * l0) {
+      D3 n = normalized(xform_vector(cofactor3(to_world), d3(0, 0, 1)));
+      if (get_bool(s, "flip_normals", false)) n = d3(-n.x, -n.y, -n.z);
+      (*sphere)["shape"] = "disk";
+      (*sphere)["center"] = to_json(xform_point(to_world, d3(0, 0, 0)));
+      (*sphere)["normal"] = to_json(n);
+      (*sphere)["radius"] = l0;
+      return m;
+    }
     m.p.push_back(v3(0, 0, 0));
     m.uv.insert(m.uv.end(), {0.0f, 0.0f});
     for (int i = 0; i < kDiskSegments; ++i) {
@@ -873,9 +887,9 @@ TriMesh Importer::shape_mesh(Plugin& s, const M4& to_world, json* sphere) {
     (*sphere)["shape"] = "sphere";
     (*sphere)["center"] = to_json(xform_point(to_world, c));
     (*sphere)["radius"] = r * l0;
-    (*sphere)["subdivisions"] = kSphereSubdivisions;
-    warn(s.loc, s.what() + ": Mitsuba's analytic sphere becomes an icosphere of " +
-                    std::to_string(20 << (2 * kSphereSubdivisions)) + " triangles (smooth normals)");
+    // Exact (FEAT_ANALYTIC), as Mitsuba's; convert_shape falls back to an
+    // icosphere where an exact sphere cannot go (an interior medium).
+    (*sphere)["exact"] = true;
     return m;
   } else if (t == "obj" || t == "ply") {
     Prop* f = prop(s, "filename");
@@ -970,7 +984,6 @@ void Importer::convert_shape(Plugin& s) {
   TriMesh m = shape_mesh(s, to_world, &sphere);
   if (!sphere.is_null()) {
     o.update(sphere);
-    triangles_ += size_t(20) << (2 * kSphereSubdivisions);
   } else {
     triangles_ += m.triangles();
     if (triangles_ > opt_.max_triangles) fail(s.loc, s.what() + ": more triangles than the scene's limit");
@@ -994,6 +1007,16 @@ void Importer::convert_shape(Plugin& s) {
   for (Child& c : s.children)
     if (c.plugin->tag == "medium" && c.name != "interior" && c.name != "exterior")
       fail(c.loc, s.what() + ": a medium must be named \"interior\" (or \"exterior\")");
+
+  if (interior && o.value("exact", false)) {
+    // A medium's boundary is a closed triangle mesh (media.cpp).
+    o.erase("exact");
+    o["subdivisions"] = kSphereSubdivisions;
+    triangles_ += size_t(20) << (2 * kSphereSubdivisions);
+    if (triangles_ > opt_.max_triangles) fail(s.loc, s.what() + ": more triangles than the scene's limit");
+    warn(s.loc, s.what() + ": a sphere holding a medium becomes an icosphere of " +
+                    std::to_string(20 << (2 * kSphereSubdivisions)) + " triangles (smooth normals)");
+  }
 
   if (emitter) {
     if (emitter->type != "area")

@@ -109,6 +109,23 @@ int add_area_light(Scene& scene, const TriMesh& mesh, const std::vector<uint32_t
   return index;
 }
 
+int add_analytic_light(Scene& scene, const AnalyticShape& shape, vec3 radiance, int flags, int prim) {
+  const int index = int(scene.lights.size());
+  Light l = blank_light(shape.kind == PRIM_SPHERE ? LIGHT_SPHERE : LIGHT_DISK);
+  l.flags = flags;
+  set3(l.value, radiance);
+  set3(l.pos, shape.center);
+  set3(l.dir, shape.normal);
+  l.radius = shape.radius;
+  l.prim = prim;
+  const double r = shape.radius;
+  const double area = (shape.kind == PRIM_SPHERE ? 4.0 : 1.0) * M_PI * r * r;
+  l.area = float(area);
+  l.power = float(M_PI * area * vlum(radiance) * ((flags & LIGHT_TWO_SIDED) ? 2.0 : 1.0));
+  scene.lights.push_back(l);
+  return index;
+}
+
 void parse_lights(const JNode& lights, Scene& scene) {
   size_t n = lights.array(0, 1u << 16);
   bool have_environment = false;

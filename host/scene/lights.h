@@ -17,6 +17,7 @@
 #include "scene/json_node.h"
 #include "scene/mesh_io.h"
 #include "scene/scene.h"
+#include "scene/shapes.h"
 
 namespace quasar {
 
@@ -25,6 +26,11 @@ namespace quasar {
 // CDF. Returns the light's index.
 int add_area_light(Scene& scene, const TriMesh& mesh, const std::vector<uint32_t>& tris, vec3 radiance,
                    int flags);
+
+// Appends the light of an exact sphere or disk (LIGHT_SPHERE, LIGHT_DISK;
+// power pi A lum(L_e), doubled when two-sided, as an area light's). `prim`:
+// its index in scene.shade, -1 when invisible. Returns the light's index.
+int add_analytic_light(Scene& scene, const AnalyticShape& shape, vec3 radiance, int flags, int prim);
 
 // A spot light (Mitsuba 3's `spot`: intensity I on the axis, falloff 1
 // within beam_deg of the axis, linear in the angle down to 0 at cutoff_deg).

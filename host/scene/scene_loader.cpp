@@ -196,8 +196,61 @@ Emission parse_emission(const JNode& o) {
   return em;
 }
 
+// An exact sphere or a disk: one primitive (intersect.h, "Analytic
+// primitives"). Its tri_pos entry is the centre and the corners of its box
+// (rounded outward), which is all the BVH builder reads; host/device/
+// device_scene.cpp writes the traversal record from the TriShade.
+void add_analytic_object(const JNode& o, const AnalyticShape& an, Scene& scene) {
+  const Emission em = parse_emission(o);
+  const std::string what = an.kind == PRIM_SPHERE ? "an exact sphere" : "a disk";
+  if (o.has("sensor")) o.at("sensor").fail(what + " cannot be a sensor (an illuminance map holds one value per triangle)" +
+                                           (an.kind == PRIM_SPHERE ? ": set \"exact\": false" : ""));
+  if (o.has("medium")) o.at("medium").fail(what + " cannot hold a medium" +
+                                           std::string(an.kind == PRIM_SPHERE ? ": set \"exact\": false" : ""));
+  int material = -1;
+  if (o.has("material")) material = find_material(scene, o.at("material"));
+  else if (!em.invisible) o.fail("missing key \"material\"");
+  const double r = an.radius;
+  const double area = (an.kind == PRIM_SPHERE ? 4.0 : 1.0) * M_PI * r * r;
+  if (!(area > 0.0) || area > double(FLT_MAX)) o.at("radius").fail("area " + fmt_num(area) + " is zero or overflows a float");
+  const int prim = em.invisible ? -1 : int(scene.shade.size());
+  int light = -1;
+  if (em.on)
+    light = add_analytic_light(scene, an, em.radiance,
+                               (em.two_sided ? LIGHT_TWO_SIDED : 0) | (em.invisible ? LIGHT_INVISIBLE : 0), prim);
+  if (em.invisible) return;
+  TriShade sh;
+  std::memset(&sh, 0, sizeof sh);
+  sh.material = material;
+  sh.light = light;
+  sh.medium = -1;
+  sh.area = float(area);
+  sh.flags = an.kind == PRIM_SPHERE ? TRI_SPHERE : TRI_DISK;
+  set3(sh.n0, an.center);
+  set3(sh.n1, an.normal);
+  set3(sh.n2, an.normal);
+  sh.uv[0] = an.radius;
+  scene.shade.push_back(sh);
+  // The box: a sphere's c +- r, a disk's c +- r sqrt(1 - n_a^2) on each axis.
+  const float* c = sh.n0;
+  float lo[3], hi[3];
+  for (int a = 0; a < 3; ++a) {
+    double na = vget(an.normal, a);
+    double ext = an.kind == PRIM_SPHERE ? r : r * std::sqrt(std::max(0.0, 1.0 - na * na));
+    ext = ext * (1.0 + 1e-6) + 1e-30;
+    lo[a] = std::nextafter(float(double(c[a]) - ext), -FLT_MAX);
+    hi[a] = std::nextafter(float(double(c[a]) + ext), FLT_MAX);
+  }
+  const float rec[9] = {c[0], c[1], c[2], lo[0], lo[1], lo[2], hi[0], hi[1], hi[2]};
+  scene.tri_pos.insert(scene.tri_pos.end(), rec, rec + 9);
+}
+
 void add_object(const JNode& o, size_t index, Scene& scene, const SceneLimits& limits) {
   o.require_object();
+  {
+    AnalyticShape an;
+    if (build_analytic_shape(o, parse_transform(o), &an)) return add_analytic_object(o, an, scene);
+  }
   const size_t used = scene.shade.size() + scene.emit_tris.size();
   TriMesh mesh = build_shape(o, limits.max_triangles > used ? limits.max_triangles - used : 0);
   if (mesh.triangles() + used > limits.max_triangles)
@@ -410,8 +463,13 @@ void compute_bounds(Scene& scene) {
     grow(vadd(p0, v3a(e.e1)));
     grow(vadd(p0, v3a(e.e2)));
   }
-  for (const Light& l : scene.lights)
+  for (const Light& l : scene.lights) {
     if (l.kind == LIGHT_POINT || l.kind == LIGHT_SPOT) grow(v3a(l.pos));
+    if (l.kind == LIGHT_SPHERE || l.kind == LIGHT_DISK) {  // invisible ones are not in tri_pos
+      grow(vsub(v3a(l.pos), v3s(l.radius)));
+      grow(vadd(v3a(l.pos), v3s(l.radius)));
+    }
+  }
   std::memcpy(scene.bounds_min, lo, sizeof lo);
   std::memcpy(scene.bounds_max, hi, sizeof hi);
   double r2 = 0.0;
@@ -497,6 +555,8 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
     scene.render_defaults = std::move(root_json["render"]);
   }
   scene.features = scene_features(scene.materials, scene.lights);
+  for (const TriShade& sh : scene.shade)
+    if (sh.flags & (TRI_SPHERE | TRI_DISK)) scene.features |= FEAT_ANALYTIC;
   // Index-matched crossings are media code: a transparent sensor needs it too.
   bool transparent_sensors = false;
   for (const SensorMesh& sm : scene.sensors) transparent_sensors = transparent_sensors || sm.transparent;

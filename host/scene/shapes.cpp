@@ -73,7 +73,7 @@ TriMesh build_box(const JNode& o) {
 // An icosahedron refined `levels` times, each triangle split in four, the new
 // vertices pushed onto the unit sphere; smooth normals are the positions.
 TriMesh build_sphere(const JNode& o, size_t max_triangles) {
-  o.allow_keys({COMMON_KEYS, "center", "radius", "subdivisions"});
+  o.allow_keys({COMMON_KEYS, "center", "radius", "subdivisions", "exact"});
   vec3 c = o.has("center") ? o.at("center").vec(-kMaxCoord, kMaxCoord) : v3s(0.0f);
   float r = float(o.at("radius").number(1e-9, kMaxCoord));
   int levels = o.integer_or("subdivisions", 3, 0, kMaxSphereSubdivisions);
@@ -248,7 +248,63 @@ TriMesh build_shape(const JNode& object, size_t max_triangles) {
   if (shape == "box") return build_box(object);
   if (shape == "sphere") return build_sphere(object, max_triangles);
   if (shape == "mesh") return build_mesh(object, max_triangles);
-  object.at("shape").fail("unknown shape \"" + shape + "\" (expected quad, box, sphere or mesh)");
+  if (shape == "disk") object.fail("internal: a disk is an analytic shape (build_analytic_shape)");
+  object.at("shape").fail("unknown shape \"" + shape + "\" (expected quad, box, sphere, disk or mesh)");
+}
+
+bool build_analytic_shape(const JNode& o, const Transform& xf, AnalyticShape* out) {
+  const std::string shape = o.at("shape").string();
+  AnalyticShape a;
+  if (shape == "sphere") {
+    o.allow_keys({COMMON_KEYS, "center", "radius", "subdivisions", "exact"});
+    if (!o.boolean_or("exact", false)) return false;
+    if (o.has("subdivisions")) o.at("subdivisions").fail("an exact sphere has no subdivisions (\"exact\": true)");
+    a.kind = PRIM_SPHERE;
+  } else if (shape == "disk") {
+    o.allow_keys({COMMON_KEYS, "center", "normal", "radius"});
+    a.kind = PRIM_DISK;
+    if (o.has("normal")) {
+      JNode n = o.at("normal");
+      a.normal = n.vec();
+      if (!(vlen(a.normal) > 0.0f)) n.fail("normal must not be zero");
+      a.normal = vnormalize(a.normal);
+    }
+  } else {
+    return false;
+  }
+  vec3 c = o.has("center") ? o.at("center").vec(-kMaxCoord, kMaxCoord) : v3s(0.0f);
+  double r = o.at("radius").number(1e-9, kMaxCoord);
+  // The transform must keep a sphere a sphere and a circle a circle: the
+  // columns of R S orthogonal and of one length s, which scales the radius.
+  double len[3];
+  for (int j = 0; j < 3; ++j) {
+    len[j] = 0.0;
+    for (int i = 0; i < 3; ++i) len[j] += double(xf.m[i][j]) * xf.m[i][j];
+    len[j] = std::sqrt(len[j]);
+  }
+  const double sc = len[0];
+  bool similar = sc > 0.0 && std::fabs(len[1] - sc) <= 1e-5 * sc && std::fabs(len[2] - sc) <= 1e-5 * sc;
+  for (int j = 0; j < 3 && similar; ++j)
+    for (int k = j + 1; k < 3; ++k) {
+      double d = 0.0;
+      for (int i = 0; i < 3; ++i) d += double(xf.m[i][j]) * xf.m[i][k];
+      similar = similar && std::fabs(d) <= 1e-5 * sc * sc;
+    }
+  if (!similar)
+    (o.has("transform") ? o.at("transform") : o)
+        .fail("an exact " + shape + " takes only rotations, a uniform scale and a translation");
+  auto mul = [](const float m[3][3], vec3 v) {
+    return v3(m[0][0] * v.x + m[0][1] * v.y + m[0][2] * v.z, m[1][0] * v.x + m[1][1] * v.y + m[1][2] * v.z,
+              m[2][0] * v.x + m[2][1] * v.y + m[2][2] * v.z);
+  };
+  a.center = vadd(mul(xf.m, c), xf.t);
+  a.radius = float(r * sc);
+  if (!(a.radius > 0.0f) || !std::isfinite(a.radius)) o.at("radius").fail("radius after the transform is not a positive float");
+  // A mirroring transform keeps the disk's front along the transformed normal.
+  vec3 n = mul(xf.nm, a.normal);
+  a.normal = vnormalize(n);
+  *out = a;
+  return true;
 }
 
 }  // namespace quasar

@@ -37,6 +37,19 @@ struct TriangleGeometry {
 };
 TriangleGeometry triangle_geometry(vec3 p0, vec3 p1, vec3 p2);
 
+// An analytic shape (FEAT_ANALYTIC, intersect.h): a sphere with "exact": true,
+// or a disk; world space (the object's transform applied, which must be a
+// similarity: rotation, uniform scale, translation).
+struct AnalyticShape {
+  int kind = 0;  // PRIM_SPHERE, PRIM_DISK
+  vec3 center = {0, 0, 0};
+  vec3 normal = {0, 0, 1};  // disk: unit, its front
+  float radius = 0.0f;
+};
+// True (and *out filled, keys checked) when the object is an exact sphere or
+// a disk; false for every other shape (build_shape makes its triangles).
+bool build_analytic_shape(const JNode& object, const Transform& xf, AnalyticShape* out);
+
 // Finest icosphere subdivision level accepted (20 * 4^6 = 81920 triangles).
 constexpr int kMaxSphereSubdivisions = 6;
 

@@ -21,7 +21,8 @@
 #define FEAT_MICROFACET (1u << 10) /* some material has a GGX lobe or a conductor's Fresnel */
 #define FEAT_SPOT_LIGHT (1u << 11)
 #define FEAT_ENVIRONMENT_LIGHT (1u << 12)
-#define FEAT_ALL 0x1fffu
+#define FEAT_ANALYTIC (1u << 13) /* exact spheres or disks (intersect.h, surface.h, lights.h) */
+#define FEAT_ALL 0x3fffu
 
 #ifndef QUASAR_FEATURES
 #define QUASAR_FEATURES FEAT_ALL
@@ -40,5 +41,6 @@
 #define QF_MICROFACET ((QUASAR_FEATURES & FEAT_MICROFACET) != 0)
 #define QF_SPOT_LIGHT ((QUASAR_FEATURES & FEAT_SPOT_LIGHT) != 0)
 #define QF_ENVIRONMENT_LIGHT ((QUASAR_FEATURES & FEAT_ENVIRONMENT_LIGHT) != 0)
+#define QF_ANALYTIC ((QUASAR_FEATURES & FEAT_ANALYTIC) != 0)
 
 #endif

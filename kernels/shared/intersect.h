@@ -42,6 +42,11 @@
  *  - Hit points: tri_hit_point (the barycentric point, or o + t d with an
  *    error bound where the vertices are far from the hit), spawned rays from
  *    offset_ray_origin_err.
+ *  - Spheres and disks (FEAT_ANALYTIC, PRIM_SPHERE / PRIM_DISK records in the
+ *    same leaves, prim_intersect): see "Analytic primitives" below. A root is
+ *    accepted only if it exceeds a bound on its own rounding error, so a ray
+ *    spawned off the surface (sphere_hit_point's error, then
+ *    offset_ray_origin_err) does not find its own surface again.
  *
  * Stack bound (BVH_STACK_SIZE): at each node traversal pushes the (at most
  * four) inner children the ray enters and pops the nearest to visit next, so
@@ -58,6 +63,7 @@
 #define QUASAR_INTERSECT_H
 #include "qcompat.h"
 #include "types.h"
+#include "features.h"
 
 #define BVH_STACK_SIZE (3 * BVH_MAX_DEPTH + 1)
 
@@ -192,6 +198,149 @@ QFN int tri_intersect_watertight(vec3 o, vec3 d, QG const TriVerts* tri, float t
   return tri_intersect_pre(&r, tri, tmax, t, u, v);
 }
 
+/* ---- Analytic primitives (FEAT_ANALYTIC) ----------------------------------
+ *
+ * Sphere (centre c, radius r): the quadratic as pbrt-v4 (Sphere::BasicIntersect,
+ * book 6.8.4) forms it, with b halved: a t^2 + 2 b t + cc = 0, oc = o - c,
+ * a = d.d, b = oc.d, cc = oc.oc - r^2. The discriminant b^2 - a cc is formed
+ * as a (r - l)(r + l), l = |oc - (b / a) d| the distance from the centre to
+ * the line: its error is ulps of r |oc| instead of ulps of b^2 ~ |oc|^2 (the
+ * classic form loses every digit for a small sphere seen from afar). The
+ * roots are q / a and cc / q, q = -(b + sign(b) sqrt(disc)) (no cancellation).
+ * pbrt carries interval bounds through every step; here the same steps carry
+ * a scalar bound on each quantity's absolute error (sphere_roots), in units of
+ * gamma(n) = n eps / (1 - n eps), eps = 2^-24, with the slack of OpenCL 1.2's
+ * 3-ulp sqrt and 2.5-ulp division folded into the counts. A root t is a hit
+ * only if t > its error bound (and t <= tmax): the root that a spawned ray
+ * (whose origin moved off the surface by more than the hit point's error)
+ * finds at ~0 is never taken, wherever the sphere is. oc = o - c is exact
+ * (Sterbenz) for an origin on or near the surface of a sphere away from the
+ * origin, which keeps a sphere at 1e5 as sharp as one at 0.
+ * Disk (centre c, unit normal n, radius R): t = ((c - o).n) / (d.n), accepted
+ * if t exceeds its error bound (ulps of sum |(c - o)_i n_i| / |d.n|), then
+ * |o + t d - c|^2 <= R^2. */
+#define RAY_EPS_F 5.9604645e-8f
+#define RAY_GAMMA(n) ((float)(n) * RAY_EPS_F / (1.0f - (float)(n) * RAY_EPS_F))
+
+#if QF_ANALYTIC
+
+/* Both roots of the ray (o, d) against the sphere (c, r), t0 <= t1, with
+ * error bounds e0, e1; 0 when the line misses (or grazes within rounding). */
+QFN int sphere_roots(vec3 o, vec3 d, vec3 c, float r, float* t0, float* e0, float* t1, float* e1) {
+  vec3 oc = vsub(o, c);
+  float a = vdot(d, d);
+  float b = vdot(oc, d);
+  float oc2 = vdot(oc, oc);
+  float cc = oc2 - r * r;
+  float f = b / a;
+  vec3 fp = vsub(oc, vscale(d, f));
+  float l = sqrt(vdot(fp, fp));
+  float disc = a * (r - l) * (r + l);
+  if (!(disc >= 0.0f)) return 0;
+  float sq = sqrt(disc);
+  float q = b < 0.0f ? sq - b : -(b + sq);
+  if (q == 0.0f) return 0; /* tangent at the origin: both roots 0 */
+  float loc = sqrt(oc2), la = sqrt(a);
+  /* Error bounds, each a sum of what the inputs carry and the roundings of the step. */
+  float eb = RAY_GAMMA(5) * loc * la;               /* b: oc rounded, a dot of 3 */
+  float el = RAY_GAMMA(12) * 2.0f * loc + RAY_GAMMA(4) * l; /* l: f, f d, oc - f d, the norm */
+  float ed = a * (r + l) * (el + RAY_GAMMA(5) * (r + l)); /* disc */
+  float esq = 2.0f * ed / (sq + sqrt(ed)) + RAY_GAMMA(4) * sq; /* |sqrt(x') - sqrt(x)| <= min(e / sqrt x', sqrt e) */
+  float eq = eb + esq + RAY_GAMMA(1) * fabs(q);
+  float ec = RAY_GAMMA(7) * (oc2 + r * r);
+  float ta = q / a, tb = cc / q;
+  float ea = eq / a + RAY_GAMMA(6) * fabs(ta);
+  float eb2 = (ec + fabs(tb) * eq) / fabs(q) + RAY_GAMMA(4) * fabs(tb);
+  if (ta <= tb) {
+    *t0 = ta, *e0 = ea, *t1 = tb, *e1 = eb2;
+  } else {
+    *t0 = tb, *e0 = eb2, *t1 = ta, *e1 = ea;
+  }
+  return 1;
+}
+
+/* The nearest root in (its error bound, tmax]. */
+QFN int sphere_intersect(vec3 o, vec3 d, QG const TriVerts* pr, float tmax, float* t_out) {
+  float t0, e0, t1, e1;
+  if (!sphere_roots(o, d, v3ga(pr->p0), pr->p1[0], &t0, &e0, &t1, &e1)) return 0;
+  if (t0 > e0 && t0 <= tmax) {
+    *t_out = t0;
+    return 1;
+  }
+  if (t1 > e1 && t1 <= tmax) {
+    *t_out = t1;
+    return 1;
+  }
+  return 0;
+}
+
+/* The hit point of a sphere hit at t, pushed onto the sphere (pbrt-v4's
+ * refinement: oc + t d scaled to length r), its unit outward normal, and in
+ * *err a bound on its distance from the sphere: pbrt's gamma(5) |p - c| per
+ * coordinate plus the rounding of c + (p - c), taken along the normal. */
+QFN vec3 sphere_hit_point(QG const TriVerts* pr, vec3 o, vec3 d, float t, vec3* n, float* err) {
+  vec3 c = v3ga(pr->p0);
+  float r = pr->p1[0];
+  vec3 pc = vmadd(vsub(o, c), d, t);
+  float len = vlen(pc);
+  if (!(len > 0.0f)) pc = v3(0.0f, 1.0f, 0.0f), len = 1.0f;
+  vec3 nn = vscale(pc, 1.0f / len);
+  pc = vscale(nn, r);
+  vec3 p = vadd(c, pc);
+  vec3 an = vabs(nn);
+  *n = nn;
+  *err = RAY_GAMMA(6) * vdot(an, vabs(pc)) + RAY_GAMMA(2) * vdot(an, vabs(p));
+  return p;
+}
+
+/* Disk: the plane distance with its error bound, then the radius test. */
+QFN int disk_intersect(vec3 o, vec3 d, QG const TriVerts* pr, float tmax, float* t_out) {
+  vec3 c = v3ga(pr->p0), n = v3ga(pr->p1);
+  float R = pr->p2[0];
+  float dn = vdot(d, n);
+  if (!(fabs(dn) > 1e-30f)) return 0;
+  vec3 co = vsub(c, o);
+  float t = vdot(co, n) / dn;
+  float et = RAY_GAMMA(6) * vdot(vabs(co), vabs(n)) / fabs(dn) + RAY_GAMMA(3) * fabs(t);
+  if (!(t > et && t <= tmax)) return 0;
+  vec3 pc = vsub(vscale(d, t), co);
+  if (!(vlen2(pc) <= R * R)) return 0;
+  *t_out = t;
+  return 1;
+}
+
+/* The hit point of a disk hit: o + t d moved onto the plane, and a bound on
+ * its remaining distance from the plane (the rounding of o + t d and of the
+ * projection, gamma(8) of the magnitudes along the normal, as tri_hit_point). */
+QFN vec3 disk_hit_point(QG const TriVerts* pr, vec3 o, vec3 d, float t, float* err) {
+  vec3 c = v3ga(pr->p0), n = v3ga(pr->p1);
+  vec3 p = vmadd(o, d, t);
+  float h = vdot(vsub(p, c), n);
+  vec3 q = vmadd(p, n, -h);
+  vec3 an = vabs(n);
+  *err = RAY_GAMMA(8) * (vdot(an, vadd(vadd(vabs(o), vabs(vscale(d, t))), vabs(c))) + fabs(h));
+  return q;
+}
+#endif
+
+/* The one primitive test of the BVH leaves: a triangle (Woop et al.), or with
+ * FEAT_ANALYTIC a sphere or disk by the record's kind (u = v = 0 for those:
+ * surface.h computes their parameters at the hit). */
+QFN int prim_intersect(const RayPre* r, vec3 o, vec3 d, QG const TriVerts* tv, float tmax, float* t, float* u,
+                       float* v) {
+#if QF_ANALYTIC
+  if (tv->kind != PRIM_TRIANGLE) {
+    *u = 0.0f;
+    *v = 0.0f;
+    if (tv->kind == PRIM_SPHERE) return sphere_intersect(o, d, tv, tmax, t);
+    return disk_intersect(o, d, tv, tmax, t);
+  }
+#endif
+  (void)o;
+  (void)d;
+  return tri_intersect_pre(r, tv, tmax, t, u, v);
+}
+
 /* Entry distances into the four child boxes of node n; lanes the ray does
  * not enter within (0, tmax] get -1. */
 QFN qf4 ray_box4(const RayPre* r, QG const BvhNode* n, float tmax) {
@@ -253,7 +402,7 @@ QFN int bvh_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, 
       }
       for (int i = stack[sp]; i < stack[sp] + count; ++i) {
         float t, u, v;
-        if (tri_intersect_pre(&r, tris + i, hit->t, &t, &u, &v)) {
+        if (prim_intersect(&r, o, d, tris + i, hit->t, &t, &u, &v)) {
           hit->t = t;
           hit->u = u;
           hit->v = v;
@@ -283,7 +432,7 @@ QFN int bvh_occluded(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, v
       }
       for (int i = n->child[c]; i < n->child[c] + count; ++i) {
         float t, u, v;
-        if (tri_intersect_pre(&r, tris + i, tmax, &t, &u, &v)) return 1;
+        if (prim_intersect(&r, o, d, tris + i, tmax, &t, &u, &v)) return 1;
       }
     }
     if (sp == 0) return 0;

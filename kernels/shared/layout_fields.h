@@ -8,7 +8,7 @@
  * QL_FIELD(T, f) for the offset of f. */
 #define QUASAR_LAYOUT_FIELDS \
   QL_SIZE(BvhNode) QL_FIELD(BvhNode, box) QL_FIELD(BvhNode, child) QL_FIELD(BvhNode, count) \
-  QL_SIZE(TriVerts) QL_FIELD(TriVerts, p0) QL_FIELD(TriVerts, prim) QL_FIELD(TriVerts, p1) \
+  QL_SIZE(TriVerts) QL_FIELD(TriVerts, p0) QL_FIELD(TriVerts, prim) QL_FIELD(TriVerts, p1) QL_FIELD(TriVerts, kind) \
   QL_FIELD(TriVerts, p2) \
   QL_SIZE(TriShade) QL_FIELD(TriShade, n0) QL_FIELD(TriShade, material) QL_FIELD(TriShade, n1) \
   QL_FIELD(TriShade, light) QL_FIELD(TriShade, n2) QL_FIELD(TriShade, flags) QL_FIELD(TriShade, uv) \
@@ -27,6 +27,7 @@
   QL_FIELD(Light, flags) QL_FIELD(Light, value) QL_FIELD(Light, power) QL_FIELD(Light, pos) \
   QL_FIELD(Light, area) QL_FIELD(Light, select_cdf) QL_FIELD(Light, select_pdf) \
   QL_FIELD(Light, cos_cutoff) QL_FIELD(Light, cutoff) QL_FIELD(Light, dir) QL_FIELD(Light, inv_transition) \
+  QL_FIELD(Light, radius) QL_FIELD(Light, prim) \
   QL_SIZE(EmitTri) QL_FIELD(EmitTri, p0) QL_FIELD(EmitTri, light) QL_FIELD(EmitTri, e1) QL_FIELD(EmitTri, cdf) \
   QL_FIELD(EmitTri, e2) QL_FIELD(EmitTri, area) \
   QL_SIZE(RenderParams) QL_FIELD(RenderParams, cam_pos) QL_FIELD(RenderParams, width) \

@@ -99,6 +99,70 @@ QFN int environment_index(const SceneView* s) {
  * environment: light selection times uniform on the sphere (any wi). */
 QFN float environment_pdf(const SceneView* s, int env) { return s->lights[env].select_pdf * PDF_UNIFORM_SPHERE; }
 
+#if QF_ANALYTIC
+/* Sphere lights (LIGHT_SPHERE) seen from a point outside: uniform in the cone
+ * of directions the sphere subtends (pbrt-v4, Sphere::Sample(ctx, u); book
+ * 6.2.4), pdf 1 / (2 pi (1 - cos theta_max)). 1 - cos theta_max is formed as
+ * sin^2 / (1 + cos) (no cancellation for a small or far sphere: a lamp of 1 mm
+ * at 10 m has sin^2 theta_max = 1e-8, which 1 - cos in float rounds to 0).
+ * From inside (or on) the sphere: uniform by area, pdf d^2 / (A |cos|).
+ * Both the sampler and sphere_light_pdf tell the cases apart by |p - c|^2 <=
+ * r^2 on the same point. */
+QFN float sphere_cone_one_minus_cos(float sin2) { return sin2 / (1.0f + sqrt(qmax(0.0f, 1.0f - sin2))); }
+
+/* A direction in the cone toward sphere light l from p (outside it), the
+ * point it reaches on the sphere, and 1 - cos theta_max. */
+QFN vec3 sphere_cone_sample(QG const Light* l, vec3 p, float u1, float u2, float* dist, float* om_out) {
+  vec3 c = V3(l->pos);
+  float r = l->radius;
+  vec3 wc = vsub(c, p);
+  float dc2 = vlen2(wc), dc = sqrt(dc2);
+  float sin2max = qmin(1.0f, r * r / dc2), sinmax = sqrt(sin2max);
+  float om = sphere_cone_one_minus_cos(sin2max);
+  /* theta uniform in cos: 1 - cos theta = u om; sin^2 theta = u om (2 - u om). */
+  float omt = u1 * om;
+  float cos_t = 1.0f - omt, sin2t = omt * (2.0f - omt);
+  /* The angle alpha at the centre between -axis and the point's normal
+   * (pbrt-v4's cosAlpha; law of sines in the triangle p, c, point). */
+  float ratio = qmin(1.0f, sin2t / sin2max);
+  float cos_a = sin2t / sinmax + cos_t * sqrt(qmax(0.0f, 1.0f - ratio));
+  cos_a = clamp(cos_a, -1.0f, 1.0f);
+  float sin_a = sqrt(qmax(0.0f, 1.0f - cos_a * cos_a));
+  float phi = 2.0f * M_PI_F * u2;
+  Frame f = frame_from(vscale(wc, 1.0f / dc));
+  /* Normal at the sampled point: -axis tilted by alpha. */
+  vec3 nl = vadd(vscale(f.n, -cos_a), vadd(vscale(f.t, sin_a * cos(phi)), vscale(f.b, sin_a * sin(phi))));
+  vec3 y = vmadd(c, nl, r);
+  vec3 dv = vsub(y, p);
+  float dl = vlen(dv);
+  *dist = dl;
+  *om_out = om;
+  return vscale(dv, 1.0f / dl);
+}
+
+/* The solid-angle pdf (without light selection) of reaching point y (normal
+ * ny) of sphere light l from p. */
+QFN float sphere_light_pdf(QG const Light* l, vec3 p, vec3 y, vec3 ny) {
+  vec3 wc = vsub(V3(l->pos), p);
+  float dc2 = vlen2(wc), r2 = l->radius * l->radius;
+  if (dc2 > r2) return Q_INV_2PI / sphere_cone_one_minus_cos(r2 / dc2);
+  vec3 d = vsub(y, p);
+  float d2 = vlen2(d);
+  float cos_l = fabs(vdot(ny, vnormalize(d)));
+  if (cos_l < LIGHT_COS_MIN) return 0.0f;
+  return d2 / (l->area * cos_l);
+}
+
+/* Area pdf (solid angle) of disk light l at y from p: d^2 / (A |cos|). */
+QFN float disk_light_pdf(QG const Light* l, vec3 p, vec3 y) {
+  vec3 d = vsub(y, p);
+  float d2 = vlen2(d);
+  float cos_l = fabs(vdot(V3(l->dir), vnormalize(d)));
+  if (cos_l < LIGHT_COS_MIN) return 0.0f;
+  return d2 / (l->area * cos_l);
+}
+#endif
+
 typedef struct {
   vec3 wi;     /* unit direction from the shading point to the light */
   float dist;  /* distance to the sampled point (shadow ray length) */
@@ -167,6 +231,47 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
     return 1;
   }
 #endif
+#if QF_ANALYTIC
+  if (l->kind == LIGHT_SPHERE || l->kind == LIGHT_DISK) {
+    vec3 c = V3(l->pos);
+    vec3 wi, nl;
+    float dist, pdf;
+    if (l->kind == LIGHT_SPHERE && vlen2(vsub(c, p)) > l->radius * l->radius) {
+      /* Outside: the cone; every direction in it reaches the front. */
+      float om;
+      wi = sphere_cone_sample(l, p, u1, u2, &dist, &om);
+      pdf = sel_pdf * Q_INV_2PI / om;
+    } else {
+      /* Inside a sphere (its back side), or a disk: uniform by area. */
+      vec3 y;
+      if (l->kind == LIGHT_SPHERE) {
+        nl = sample_uniform_sphere(u1, u2);
+        y = vmadd(c, nl, l->radius);
+      } else {
+        nl = V3(l->dir);
+        Frame f = frame_from(nl);
+        vec3 dd = sample_concentric_disc(u1, u2);
+        y = vadd(c, vadd(vscale(f.t, dd.x * l->radius), vscale(f.b, dd.y * l->radius)));
+      }
+      vec3 d = vsub(y, p);
+      float d2 = vlen2(d);
+      if (!(d2 > 0.0f)) return 0;
+      dist = sqrt(d2);
+      wi = vscale(d, 1.0f / dist);
+      float cos_l = vdot(nl, vneg(wi));
+      if (!(l->flags & LIGHT_TWO_SIDED) && cos_l <= 0.0f) return 0;
+      cos_l = fabs(cos_l);
+      if (cos_l < LIGHT_COS_MIN) return 0;
+      pdf = sel_pdf * d2 / (l->area * cos_l);
+    }
+    if (!(pdf > 0.0f) || !(dist > 0.0f)) return 0;
+    ls->wi = wi;
+    ls->dist = dist;
+    ls->pdf = pdf;
+    ls->li = vscale(v3ga(l->value), 1.0f / pdf);
+    return 1;
+  }
+#endif
   /* Area light: uniform in area over the light (triangle by area, then uniform
    * in the triangle), so pdf_area = 1 / A_light; pdf_solid = pdf_area d^2 / cos_l. */
   /* u0 was used for the light; reuse its remainder for the triangle choice. */
@@ -220,6 +325,10 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
  * sampling made in light_sample. */
 QFN float light_pdf(const SceneView* s, int li, int prim, vec3 p, vec3 y, vec3 ny) {
   QG const Light* l = &s->lights[li];
+#if QF_ANALYTIC
+  if (l->kind == LIGHT_SPHERE) return l->select_pdf * sphere_light_pdf(l, p, y, ny);
+  if (l->kind == LIGHT_DISK) return l->select_pdf * disk_light_pdf(l, p, y);
+#endif
   QG const TriVerts* tv = &s->tris[prim];
   float tri_area = s->shade[prim].area;
   SphTri st;
@@ -303,12 +412,27 @@ QFN int light_emit_photon(const SceneView* s, float u0, float u1, float u2, floa
     return 1;
   }
 #endif
-  float lo_cdf = li > 0 ? s->lights[li - 1].select_cdf : 0.0f;
-  float ut = clamp((u0 - lo_cdf) / qmax(sel_pdf, LIGHT_SELECT_PDF_MIN), 0.0f, LIGHT_U01_MAX);
-  QG const EmitTri* e = &s->emit[light_pick_triangle(s, l, ut)];
-  vec3 bary = sample_triangle(u1, u2);
-  ps->o = vadd(v3ga(e->p0), vadd(vscale(v3ga(e->e1), bary.y), vscale(v3ga(e->e2), bary.z)));
-  vec3 n = emit_tri_normal(e);
+  vec3 n;
+#if QF_ANALYTIC
+  if (l->kind == LIGHT_SPHERE) {
+    /* Uniform by area on the sphere, as on the icosphere lamp it replaces. */
+    n = sample_uniform_sphere(u1, u2);
+    ps->o = vmadd(V3(l->pos), n, l->radius);
+  } else if (l->kind == LIGHT_DISK) {
+    n = V3(l->dir);
+    Frame f = frame_from(n);
+    vec3 dd = sample_concentric_disc(u1, u2);
+    ps->o = vadd(V3(l->pos), vadd(vscale(f.t, dd.x * l->radius), vscale(f.b, dd.y * l->radius)));
+  } else
+#endif
+  {
+    float lo_cdf = li > 0 ? s->lights[li - 1].select_cdf : 0.0f;
+    float ut = clamp((u0 - lo_cdf) / qmax(sel_pdf, LIGHT_SELECT_PDF_MIN), 0.0f, LIGHT_U01_MAX);
+    QG const EmitTri* e = &s->emit[light_pick_triangle(s, l, ut)];
+    vec3 bary = sample_triangle(u1, u2);
+    ps->o = vadd(v3ga(e->p0), vadd(vscale(v3ga(e->e1), bary.y), vscale(v3ga(e->e2), bary.z)));
+    n = emit_tri_normal(e);
+  }
   float side = 1.0f;
   float scale = M_PI_F * l->area / sel_pdf; /* Phi = pi A Le for a Lambertian emitter */
   if (l->flags & LIGHT_TWO_SIDED) {

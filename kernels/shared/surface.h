@@ -28,6 +28,34 @@ QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
   /* The renderer stores TriShade in BVH leaf order and sets TriVerts.prim to
    * the leaf index (host/render/device_scene.cpp), so h.prim indexes both. */
   QG const TriVerts* tv = &s->tris[h.prim];
+#if QF_ANALYTIC
+  if (tv->kind == PRIM_SPHERE) {
+    /* Exact normal (outward: a sphere's front is its outside) and the
+     * icosphere's longitude / latitude in world axes (shapes.cpp). */
+    vec3 n;
+    sh.p = sphere_hit_point(tv, o, d, h.t, &n, &sh.p_err);
+    sh.ng = n;
+    sh.ns = n;
+    sh.tu = 0.5f + atan2(n.z, n.x) * Q_INV_2PI;
+    sh.tv = 0.5f + asin(clamp(n.y, -1.0f, 1.0f)) * Q_INV_PI;
+    return sh;
+  }
+  if (tv->kind == PRIM_DISK) {
+    /* Front along the disk's normal; (radius fraction, angle / 2 pi) in the
+     * normal's deterministic frame. */
+    vec3 n = v3ga(tv->p1);
+    sh.p = disk_hit_point(tv, o, d, h.t, &sh.p_err);
+    sh.ng = n;
+    sh.ns = n;
+    Frame f = frame_from(n);
+    vec3 pc = vsub(sh.p, v3ga(tv->p0));
+    float x = vdot(pc, f.t), y = vdot(pc, f.b);
+    sh.tu = sqrt(x * x + y * y) / tv->p2[0];
+    float phi = atan2(y, x);
+    sh.tv = (phi < 0.0f ? phi + 2.0f * M_PI_F : phi) * Q_INV_2PI;
+    return sh;
+  }
+#endif
   vec3 p0 = v3ga(tv->p0), p1 = v3ga(tv->p1), p2 = v3ga(tv->p2);
   vec3 ng = vnormalize(vcross(vsub(p1, p0), vsub(p2, p0)));
   float w = 1.0f - h.u - h.v;

@@ -37,15 +37,24 @@ typedef struct {
 #define BVH_EMPTY_LO 1.0e18f
 #define BVH_EMPTY_HI (-1.0e18f)
 
-/* A triangle as traversal reads it, 48 bytes, in BVH leaf order. */
+/* A primitive as traversal reads it, 48 bytes, in BVH leaf order: a triangle
+ * (kind PRIM_TRIANGLE = 0, vertices p0, p1, p2), or with FEAT_ANALYTIC an
+ * analytic shape in the same array and the same leaves, told apart by `kind`:
+ *   PRIM_SPHERE  centre p0, radius p1[0] (p1[1], p1[2], p2 unused, 0)
+ *   PRIM_DISK    centre p0, unit normal p1 (its front), radius p2[0]
+ * (intersect.h, prim_intersect; host/device/device_scene.cpp writes them). */
 typedef struct {
   float p0[3];
   int prim; /* index into the scene's triangle list (TriShade) */
   float p1[3];
-  int pad0;
+  int kind; /* PRIM_TRIANGLE, PRIM_SPHERE, PRIM_DISK */
   float p2[3];
   int pad1;
 } TriVerts;
+
+#define PRIM_TRIANGLE 0
+#define PRIM_SPHERE 1
+#define PRIM_DISK 2
 
 /* Shading data of a scene triangle, indexed by TriVerts.prim. 80 bytes. */
 typedef struct {
@@ -64,6 +73,11 @@ typedef struct {
 #define TRI_HAS_NORMALS 1
 #define TRI_HAS_UV 2
 #define TRI_SENSOR 4 /* part of a mesh flagged "sensor": records every photon, direct ones included */
+/* An analytic primitive (FEAT_ANALYTIC): its TriShade holds the shape in
+ * world space, n0 = centre, n1 = unit normal (disk), uv[0] = radius; normals
+ * and texture coordinates are computed at the hit (surface.h). */
+#define TRI_SPHERE 8
+#define TRI_DISK 16
 
 /* ---- Materials ---------------------------------------------------------- */
 
@@ -160,7 +174,11 @@ typedef struct {
  * times Mitsuba 3's linear falloff clamp((cutoff - theta) * inv_transition,
  * 0, 1), zero outside the cone cos theta > cos_cutoff (lights.h).
  * LIGHT_ENVIRONMENT: constant radiance `value` arriving from every
- * direction (rays that leave the scene); at most one, always the last light. */
+ * direction (rays that leave the scene); at most one, always the last light.
+ * LIGHT_SPHERE, LIGHT_DISK (FEAT_ANALYTIC): an exact sphere or disk emitting
+ * radiance `value` (front side, or both with LIGHT_TWO_SIDED; a sphere's
+ * front is its outside), centre `pos`, `radius`, disk normal `dir`, surface
+ * `area`; sampled by the cone of directions (sphere) or by area (disk). */
 typedef struct {
   int kind;
   int first_tri;
@@ -176,6 +194,9 @@ typedef struct {
   float cutoff;         /* spot: cutoff angle (radians) */
   float dir[3];         /* spot: unit axis */
   float inv_transition; /* spot: 1 / (cutoff - beam width), 1e30 when they are equal */
+  float radius;         /* sphere, disk: radius */
+  int prim;             /* sphere, disk: its scene primitive (TriShade index before the BVH order), -1 invisible */
+  float pad_l[2];
 } Light;
 
 #define LIGHT_AREA 0
@@ -183,6 +204,8 @@ typedef struct {
 #define LIGHT_DIRECTIONAL 2
 #define LIGHT_SPOT 3
 #define LIGHT_ENVIRONMENT 4
+#define LIGHT_SPHERE 5 /* FEAT_ANALYTIC: an exact sphere, centre pos, radius, area 4 pi r^2 */
+#define LIGHT_DISK 6   /* FEAT_ANALYTIC: an exact disk, centre pos, unit normal dir (front), radius */
 #define LIGHT_TWO_SIDED 1
 #define LIGHT_INVISIBLE 2
 
@@ -303,7 +326,7 @@ QSTATIC_ASSERT(trishade_size, sizeof(TriShade) == 80);
 QSTATIC_ASSERT(material_size, sizeof(Material) == 144);
 QSTATIC_ASSERT(texinfo_size, sizeof(TextureInfo) == 16);
 QSTATIC_ASSERT(medium_size, sizeof(Medium) == 48);
-QSTATIC_ASSERT(light_size, sizeof(Light) == 80);
+QSTATIC_ASSERT(light_size, sizeof(Light) == 96);
 QSTATIC_ASSERT(emittri_size, sizeof(EmitTri) == 48);
 QSTATIC_ASSERT(params_size, sizeof(RenderParams) == 176);
 QSTATIC_ASSERT(photon_size, sizeof(Photon) == 48);
