@@ -221,12 +221,16 @@ QFN int tri_intersect_watertight(vec3 o, vec3 d, QG const TriVerts* tri, float t
  * |o + t d - c|^2 <= R^2. */
 #define RAY_EPS_F 5.9604645e-8f
 #define RAY_GAMMA(n) ((float)(n) * RAY_EPS_F / (1.0f - (float)(n) * RAY_EPS_F))
+#define RAY_ANALYTIC_OFFSET 4.0f
 
 #if QF_ANALYTIC
 
 /* Both roots of the ray (o, d) against the sphere (c, r), t0 <= t1, with
- * error bounds e0, e1; 0 when the line misses (or grazes within rounding). */
-QFN int sphere_roots(vec3 o, vec3 d, vec3 c, float r, float* t0, float* e0, float* t1, float* e1) {
+ * error bounds e0, e1, and in *side -1 when the origin is inside the sphere
+ * beyond rounding (cc < -its error: then t0 < 0 < t1 for certain), +1 outside,
+ * 0 within rounding of the surface; 0 when the line misses (or grazes within
+ * rounding). */
+QFN int sphere_roots(vec3 o, vec3 d, vec3 c, float r, float* t0, float* e0, float* t1, float* e1, int* side) {
   vec3 oc = vsub(o, c);
   float a = vdot(d, d);
   float b = vdot(oc, d);
@@ -236,18 +240,22 @@ QFN int sphere_roots(vec3 o, vec3 d, vec3 c, float r, float* t0, float* e0, floa
   vec3 fp = vsub(oc, vscale(d, f));
   float l = sqrt(vdot(fp, fp));
   float disc = a * (r - l) * (r + l);
-  if (!(disc >= 0.0f)) return 0;
+  float ec = RAY_GAMMA(7) * (oc2 + r * r);
+  *side = cc < -ec ? -1 : (cc > ec ? 1 : 0);
+  if (!(disc >= 0.0f)) {
+    if (*side >= 0) return 0;
+    disc = 0.0f; /* certainly inside: the line meets the sphere whatever the rounding */
+  }
   float sq = sqrt(disc);
   float q = b < 0.0f ? sq - b : -(b + sq);
   if (q == 0.0f) return 0; /* tangent at the origin: both roots 0 */
   float loc = sqrt(oc2), la = sqrt(a);
   /* Error bounds, each a sum of what the inputs carry and the roundings of the step. */
   float eb = RAY_GAMMA(5) * loc * la;               /* b: oc rounded, a dot of 3 */
-  float el = RAY_GAMMA(12) * 2.0f * loc + RAY_GAMMA(4) * l; /* l: f, f d, oc - f d, the norm */
+  float el = RAY_GAMMA(12) * loc + RAY_GAMMA(4) * l; /* l: oc, f (from b), f d, oc - f d, the norm */
   float ed = a * (r + l) * (el + RAY_GAMMA(5) * (r + l)); /* disc */
-  float esq = 2.0f * ed / (sq + sqrt(ed)) + RAY_GAMMA(4) * sq; /* |sqrt(x') - sqrt(x)| <= min(e / sqrt x', sqrt e) */
+  float esq = 2.0f * ed / qmax(sq + sqrt(ed), 1e-30f) + RAY_GAMMA(4) * sq; /* |sqrt(x') - sqrt(x)| <= min(e / sqrt x', sqrt e) */
   float eq = eb + esq + RAY_GAMMA(1) * fabs(q);
-  float ec = RAY_GAMMA(7) * (oc2 + r * r);
   float ta = q / a, tb = cc / q;
   float ea = eq / a + RAY_GAMMA(6) * fabs(ta);
   float eb2 = (ec + fabs(tb) * eq) / fabs(q) + RAY_GAMMA(4) * fabs(tb);
@@ -259,10 +267,19 @@ QFN int sphere_roots(vec3 o, vec3 d, vec3 c, float r, float* t0, float* e0, floa
   return 1;
 }
 
-/* The nearest root in (its error bound, tmax]. */
+/* The nearest root in (its error bound, tmax]; from an origin certainly
+ * inside, the far root whenever it is positive (a ray entering the sphere at
+ * a grazing angle has a far root within its own error of 0, and must still
+ * leave: the spawn offset puts the origin inside beyond rounding). */
 QFN int sphere_intersect(vec3 o, vec3 d, QG const TriVerts* pr, float tmax, float* t_out) {
   float t0, e0, t1, e1;
-  if (!sphere_roots(o, d, v3ga(pr->p0), pr->p1[0], &t0, &e0, &t1, &e1)) return 0;
+  int side;
+  if (!sphere_roots(o, d, v3ga(pr->p0), pr->p1[0], &t0, &e0, &t1, &e1, &side)) return 0;
+  if (side < 0) {
+    if (!(t1 > 0.0f && t1 <= tmax)) return 0;
+    *t_out = t1;
+    return 1;
+  }
   if (t0 > e0 && t0 <= tmax) {
     *t_out = t0;
     return 1;
@@ -291,6 +308,24 @@ QFN vec3 sphere_hit_point(QG const TriVerts* pr, vec3 o, vec3 d, float t, vec3* 
   *n = nn;
   *err = RAY_GAMMA(6) * vdot(an, vabs(pc)) + RAY_GAMMA(2) * vdot(an, vabs(p));
   return p;
+}
+
+/* The spawn point of a ray leaving an analytic primitive (pbrt-v4,
+ * OffsetRayOrigin): p moved by RAY_ANALYTIC_OFFSET times its error bound err
+ * along the normal, to the side dir points into, then each coordinate rounded
+ * one float away. The factor 4 (pbrt: 1) puts the origin beyond the rounding
+ * of sphere_roots' cc, so that an inward ray knows it starts inside (err is
+ * about 6 eps r, cc's error bound 14 eps r^2, a depth h gives cc = -2 r h). Not the
+ * triangles' 256-ulp integer step (offset_ray_origin): at coordinates of 1e5
+ * that step is 2 m, which crosses a 1 m sphere. */
+QFN vec3 offset_ray_origin_analytic(vec3 p, float err, vec3 n, vec3 dir) {
+  if (vdot(n, dir) < 0.0f) n = vneg(n);
+  vec3 off = vscale(n, RAY_ANALYTIC_OFFSET * err);
+  vec3 po = vadd(p, off);
+  po.x = off.x > 0.0f ? nextafter(po.x, Q_BIG) : (off.x < 0.0f ? nextafter(po.x, -Q_BIG) : po.x);
+  po.y = off.y > 0.0f ? nextafter(po.y, Q_BIG) : (off.y < 0.0f ? nextafter(po.y, -Q_BIG) : po.y);
+  po.z = off.z > 0.0f ? nextafter(po.z, Q_BIG) : (off.z < 0.0f ? nextafter(po.z, -Q_BIG) : po.z);
+  return po;
 }
 
 /* Disk: the plane distance with its error bound, then the radius test. */

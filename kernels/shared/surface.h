@@ -17,6 +17,7 @@ typedef struct {
   int prim;
   int mat;
   int light;   /* emitter index or -1 */
+  int kind;    /* PRIM_TRIANGLE, PRIM_SPHERE, PRIM_DISK (TriVerts.kind) */
 } SurfaceHit;
 
 QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
@@ -28,7 +29,9 @@ QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
   /* The renderer stores TriShade in BVH leaf order and sets TriVerts.prim to
    * the leaf index (host/render/device_scene.cpp), so h.prim indexes both. */
   QG const TriVerts* tv = &s->tris[h.prim];
+  sh.kind = PRIM_TRIANGLE;
 #if QF_ANALYTIC
+  sh.kind = tv->kind;
   if (tv->kind == PRIM_SPHERE) {
     /* Exact normal (outward: a sphere's front is its outside) and the
      * icosphere's longitude / latitude in world axes (shapes.cpp). */
@@ -82,6 +85,9 @@ QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
 
 /* The origin of a ray leaving the surface at sh in direction dir. */
 QFN vec3 spawn_ray_origin(const SceneView* s, const SurfaceHit* sh, vec3 dir) {
+#if QF_ANALYTIC
+  if (sh->kind != PRIM_TRIANGLE) return offset_ray_origin_analytic(sh->p, sh->p_err, sh->ng, dir);
+#endif
   return offset_ray_origin_err(sh->p, sh->p_err, sh->ng, dir, s->p->ray_eps);
 }
 

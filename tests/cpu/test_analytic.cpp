@@ -118,7 +118,9 @@ TEST(AnalyticSphere, MatchesDoubleReference) {
       double t0, t1, gap;
       bool ref_hit = ref_roots(o, d, sc.c, sc.r, &t0, &t1, &gap);
       float ft0, fe0, ft1, fe1;
-      int got = sphere_roots(o, d, sc.c, sc.r, &ft0, &fe0, &ft1, &fe1);
+      int side;
+      int got = sphere_roots(o, d, sc.c, sc.r, &ft0, &fe0, &ft1, &fe1, &side);
+      EXPECT_EQ(side, 1) << "origin outside by 5 % of r";
       if (std::fabs(gap) < 1e-4) {  // within rounding of tangent: either answer
         ++grazing;
         continue;
@@ -132,7 +134,12 @@ TEST(AnalyticSphere, MatchesDoubleReference) {
       double scale = len(dd(o) - dd(sc.c)) / std::sqrt(dot(dd(d), dd(d))) + sc.r;
       worst_rel = std::max(worst_rel, std::fabs(ft0 - t0) / scale);
       float th;
-      ASSERT_TRUE(sphere_intersect(o, d, &rec, Q_BIG, &th));
+      if (t1 < 0) {  // the sphere is behind the origin
+        EXPECT_FALSE(sphere_intersect(o, d, &rec, Q_BIG, &th));
+        continue;
+      }
+      ASSERT_TRUE(sphere_intersect(o, d, &rec, Q_BIG, &th))
+          << "r " << sc.r << " ray " << i << ": roots " << ft0 << " +- " << fe0 << ", " << ft1 << " +- " << fe1;
       EXPECT_EQ(th, ft0);
       ++hits;
       vec3 n;
@@ -151,8 +158,8 @@ TEST(AnalyticSphere, MatchesDoubleReference) {
   }
 }
 
-// Rays spawned from hit points (the renderer's spawn: the hit point's error,
-// then offset_ray_origin_err) never find their own sphere at ~0: outward rays
+// Rays spawned from hit points (the renderer's spawn: the hit point's error
+// bound, offset_ray_origin_analytic) never find their own sphere at ~0: outward rays
 // (reflection) miss it, inward rays (refraction) reach the far side at the
 // double-precision chord length; directions down to 1e-3 of grazing.
 TEST(AnalyticSphere, SpawnedRaysDoNotSelfIntersect) {
@@ -160,7 +167,6 @@ TEST(AnalyticSphere, SpawnedRaysDoNotSelfIntersect) {
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
   for (const SphereCase& sc : sphere_cases()) {
     TriVerts rec = sphere_rec(sc.c, sc.r);
-    const float scale = std::min(1.0f, sc.r);  // the renderer's ray_eps: min(1, scene radius)
     int self = 0, lost = 0, tried = 0;
     double worst_chord = 0.0;
     for (int i = 0; i < 20000; ++i) {
@@ -179,7 +185,7 @@ TEST(AnalyticSphere, SpawnedRaysDoNotSelfIntersect) {
       vec3 out = frame_to_world(f, wl), in = frame_to_world(f, v3(wl.x, wl.y, -wl.z));
       for (int side = 0; side < 2; ++side) {
         vec3 w = side ? in : out;
-        vec3 so = offset_ray_origin_err(p, err, n, w, scale);
+        vec3 so = offset_ray_origin_analytic(p, err, n, w);
         ++tried;
         float th;
         int hit = sphere_intersect(so, w, &rec, Q_BIG, &th);
@@ -197,15 +203,21 @@ TEST(AnalyticSphere, SpawnedRaysDoNotSelfIntersect) {
           continue;
         }
         if (th < 1e-3 * t1) ++self;
-        worst_chord = std::max(worst_chord, std::fabs(th - t1) / (double(sc.r) + len(dd(so) - dd(sc.c))));
+        // The far root within its error bound (which grows as 1 / cos near grazing: conditioning).
+        float ft0, fe0, ft1, fe1;
+        int side2;
+        ASSERT_TRUE(sphere_roots(so, w, sc.c, sc.r, &ft0, &fe0, &ft1, &fe1, &side2));
+        EXPECT_EQ(side2, -1) << "spawned inward origin not certainly inside, r " << sc.r;
+        EXPECT_LE(std::fabs(th - t1), fe1) << "r " << sc.r;
+        worst_chord = std::max(worst_chord, std::fabs(th - t1) * wl.z / double(sc.r));
       }
     }
     std::printf("  spawned from r %g at |c| %g: %d rays, %d self-hits, %d inward rays lost (grazing), worst far-root "
-                "error %.3g r\n",
+                "error %.3g r / cos\n",
                 sc.r, vlen(sc.c), tried, self, lost, worst_chord);
     EXPECT_EQ(self, 0) << "r " << sc.r;
-    EXPECT_LE(lost, tried / 1000) << "r " << sc.r;
-    EXPECT_LT(worst_chord, 1e-5) << "r " << sc.r;
+    EXPECT_EQ(lost, 0) << "r " << sc.r;
+    EXPECT_LT(worst_chord, 1e-6) << "r " << sc.r;
   }
 }
 
@@ -235,15 +247,14 @@ TEST(AnalyticDisk, MatchesDoubleReferenceAndSpawnsCleanly) {
         ASSERT_EQ(hit, ref ? 1 : 0) << "disk r " << r << " ray " << i;
         if (!hit) continue;
         ++hits;
-        EXPECT_NEAR(t, tr, 2e-6 * (len(oc) + r));
+        EXPECT_NEAR(t, tr, 2e-6 * (len(oc) + r) / std::fabs(dn));
         float err;
         vec3 p = disk_hit_point(&rec, o, d, t, &err);
         EXPECT_LE(std::fabs(dot(dd(p) - dd(c), n)), err + 1e-30);
-        float scale = std::min(1.0f, r);
         for (float sgn : {1.0f, -1.0f}) {
           vec3 w = vnormalize(vadd(vscale(nrm, sgn * (0.001f + u01(g))), vscale(random_unit(g), 0.5f)));
           if (vdot(w, nrm) * sgn <= 0.0f) continue;
-          vec3 so = offset_ray_origin_err(p, err, nrm, w, scale);
+          vec3 so = offset_ray_origin_analytic(p, err, nrm, w);
           float th;
           if (disk_intersect(so, w, &rec, Q_BIG, &th)) ++self;
         }
@@ -394,7 +405,8 @@ TEST(SphereLight, ConeSamplingPdfAndChiSquare) {
       double x = s2 / (1.0 + cw) / om;  // (1 - cos theta) / (1 - cos theta_max)
       double phi = std::atan2(dot(w, dd(f.b)), dot(w, dd(f.t)));
       if (phi < 0) phi += 2 * M_PI;
-      grid.add(1, std::min(x, 1.0 + 1e-12), phi / (2 * M_PI));
+      // x from the float direction: good to ulps of wi relative to theta_max (1e-3 far away).
+      grid.add(1, std::min(x, 1.0), phi / (2 * M_PI));
       ASSERT_LE(x, 1.0 + 1e-3) << "direction outside the cone";
       ASSERT_GT(cw, 0.0);
       worst_pdf = std::max(worst_pdf, std::fabs(ls.pdf * 2 * M_PI * om - 1.0));
