@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstring>
 #include <random>
 #include <sstream>
 #include <vector>
@@ -24,6 +25,9 @@ struct Case {
   std::vector<float> pos;   // 9 floats per triangle
   std::vector<float> rays;  // 8 floats per ray: o, tmax, d, pad
   FlatBvh bvh;
+  // Exact spheres and disks (FEAT_ANALYTIC): the traversal record of each
+  // primitive whose kind is not PRIM_TRIANGLE (pos then holds its box).
+  std::vector<TriVerts> analytic;
 };
 
 void push_ray(std::vector<float>& r, vec3 o, vec3 d, float tmax) {
@@ -42,7 +46,7 @@ std::vector<Case> make_cases(uint32_t seed) {
       if (vlen2(d) > 1e-4f && vlen2(d) <= 1.0f) return vnormalize(d);
     }
   };
-  std::vector<Case> cases(2);
+  std::vector<Case> cases(3);
   cases[0].name = "soup";
   for (int i = 0; i < 30000; ++i) {
     vec3 c = v3(u(rng), u(rng), u(rng));
@@ -67,6 +71,34 @@ std::vector<Case> make_cases(uint32_t seed) {
       for (const auto& tri : t)
         for (int k = 0; k < 3; ++k) cases[1].pos.insert(cases[1].pos.end(), {verts[tri[k]].x, verts[tri[k]].y, verts[tri[k]].z});
     }
+  // Exact spheres (radii 0.005 .. 0.3) and disks among a few triangles: the
+  // analytic tests of the leaves (intersect.h, prim_intersect).
+  cases[2].name = "spheres and disks";
+  for (int i = 0; i < 1500; ++i) {
+    TriVerts t;
+    std::memset(&t, 0, sizeof t);
+    vec3 c = v3(u(rng), u(rng), u(rng));
+    float r = 0.005f + 0.3f * std::fabs(u(rng)) * std::fabs(u(rng));
+    vec3 n = sphere_dir();
+    t.kind = i % 3 == 2 ? PRIM_DISK : PRIM_SPHERE;
+    for (int a = 0; a < 3; ++a) {
+      t.p0[a] = vget(c, a);
+      t.p1[a] = t.kind == PRIM_DISK ? vget(n, a) : (a == 0 ? r : 0.0f);
+      t.p2[a] = t.kind == PRIM_DISK && a == 0 ? r : 0.0f;
+    }
+    cases[2].pos.insert(cases[2].pos.end(), {c.x, c.y, c.z, c.x - r, c.y - r, c.z - r, c.x + r, c.y + r, c.z + r});
+    cases[2].analytic.push_back(t);
+  }
+  for (int i = 0; i < 3000; ++i) {
+    vec3 c = v3(u(rng), u(rng), u(rng));
+    for (int k = 0; k < 3; ++k) {
+      vec3 p = vadd(c, vscale(v3(u(rng), u(rng), u(rng)), 0.05f));
+      cases[2].pos.insert(cases[2].pos.end(), {p.x, p.y, p.z});
+    }
+    TriVerts t;
+    std::memset(&t, 0, sizeof t);
+    cases[2].analytic.push_back(t);
+  }
   for (Case& c : cases) {
     for (int i = 0; i < 20000; ++i) {
       vec3 o = vscale(sphere_dir(), 3.0f);
@@ -84,6 +116,14 @@ std::vector<Case> make_cases(uint32_t seed) {
       push_ray(c.rays, o, vsub(target, o), Q_BIG);
     }
     c.bvh = build_bvh(c.pos.data(), c.pos.size() / 9);
+    if (!c.analytic.empty())
+      for (TriVerts& t : c.bvh.tris) {
+        const TriVerts& a = c.analytic[(size_t)t.prim];
+        if (a.kind == PRIM_TRIANGLE) continue;
+        const int prim = t.prim;
+        t = a;
+        t.prim = prim;
+      }
   }
   return cases;
 }

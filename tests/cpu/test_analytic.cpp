@@ -161,7 +161,8 @@ TEST(AnalyticSphere, MatchesDoubleReference) {
 // Rays spawned from hit points (the renderer's spawn: the hit point's error
 // bound, offset_ray_origin_analytic) never find their own sphere at ~0: outward rays
 // (reflection) miss it, inward rays (refraction) reach the far side at the
-// double-precision chord length; directions down to 1e-3 of grazing.
+// double-precision chord length within its error bound; directions down to
+// 1e-3 of grazing.
 TEST(AnalyticSphere, SpawnedRaysDoNotSelfIntersect) {
   std::mt19937 g(chi2::seed(29));
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
