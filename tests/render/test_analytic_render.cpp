@@ -90,9 +90,18 @@ TEST(AnalyticRender, ExactLampMatchesIcosphereLamp) {
     o.spp_per_pass = 2;
     o.radius = 0.05;
     o.seed = render_seed(171);
-    PassSet a = render_passes(exact, o, 24, 32, 32);
+    std::vector<PassSet> la, lb;
+    PassSet a = render_passes(exact, o, 24, 32, 32, kReflected, &la);
     o.seed = render_seed(172);
-    PassSet b = render_passes(ico, o, 24, 32, 32);
+    PassSet b = render_passes(ico, o, 24, 32, 32, kReflected, &lb);
+    std::printf("  layer means exact / icosphere:");
+    for (int l = 1; l < LAYER_SUMMED; ++l) {
+      double sa = 0, sb = 0;
+      for (double v : la[l].mean()) sa += v;
+      for (double v : lb[l].mean()) sb += v;
+      std::printf(" [%d] %.4g / %.4g", l, sa, sb);
+    }
+    std::printf("\n");
     expect_finite(a);
     expect_finite(b);
     BlockComparison cmp = compare_blocks(a, b, 4);
