@@ -4,7 +4,9 @@
 // and occlusion must be identical for every ray. Under -cl-fast-relaxed-math
 // the compiler may reassociate and divide through an approximate reciprocal:
 // generic rays must keep their triangle and occlusion, and the size of the t,
-// u, v differences is reported. Seeds are fixed; QUASAR_TEST_SEED overrides.
+// u, v differences is reported. The third case holds exact spheres and disks
+// (FEAT_ANALYTIC) among triangles in the same leaves. Seeds are fixed;
+// QUASAR_TEST_SEED overrides.
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
