@@ -336,8 +336,8 @@ TEST(AnalyticBvh, LeavesDispatchOnKind) {
     EXPECT_EQ(occ, got);
     if (!got) continue;
     EXPECT_EQ(h.t, best) << "ray " << i;
-    EXPECT_EQ(h.prim, best_i) << "ray " << i;
-    kinds_hit[ms.bvh.tris[h.prim].kind] += 1;
+    EXPECT_EQ(h.prim, ms.bvh.tris[best_i].prim) << "ray " << i;  // prim: the scene index (not renumbered here)
+    kinds_hit[ms.bvh.tris[best_i].kind] += 1;
   }
   std::printf("  closest hits: %d triangles, %d spheres, %d disks\n", kinds_hit[0], kinds_hit[1], kinds_hit[2]);
   EXPECT_GT(kinds_hit[PRIM_SPHERE], 100);
