@@ -17,6 +17,7 @@ typedef struct {
   int prim;
   int mat;
   int light;   /* emitter index or -1 */
+  int kind;    /* PRIM_TRIANGLE, PRIM_SPHERE, PRIM_DISK (TriVerts.kind) */
 } SurfaceHit;
 
 QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
@@ -28,6 +29,36 @@ QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
   /* The renderer stores TriShade in BVH leaf order and sets TriVerts.prim to
    * the leaf index (host/render/device_scene.cpp), so h.prim indexes both. */
   QG const TriVerts* tv = &s->tris[h.prim];
+  sh.kind = PRIM_TRIANGLE;
+#if QF_ANALYTIC
+  sh.kind = tv->kind;
+  if (tv->kind == PRIM_SPHERE) {
+    /* Exact normal (outward: a sphere's front is its outside) and the
+     * icosphere's longitude / latitude in world axes (shapes.cpp). */
+    vec3 n;
+    sh.p = sphere_hit_point(tv, o, d, h.t, &n, &sh.p_err);
+    sh.ng = n;
+    sh.ns = n;
+    sh.tu = 0.5f + atan2(n.z, n.x) * Q_INV_2PI;
+    sh.tv = 0.5f + asin(clamp(n.y, -1.0f, 1.0f)) * Q_INV_PI;
+    return sh;
+  }
+  if (tv->kind == PRIM_DISK) {
+    /* Front along the disk's normal; (radius fraction, angle / 2 pi) in the
+     * normal's deterministic frame. */
+    vec3 n = v3ga(tv->p1);
+    sh.p = disk_hit_point(tv, o, d, h.t, &sh.p_err);
+    sh.ng = n;
+    sh.ns = n;
+    Frame f = frame_from(n);
+    vec3 pc = vsub(sh.p, v3ga(tv->p0));
+    float x = vdot(pc, f.t), y = vdot(pc, f.b);
+    sh.tu = sqrt(x * x + y * y) / tv->p2[0];
+    float phi = atan2(y, x);
+    sh.tv = (phi < 0.0f ? phi + 2.0f * M_PI_F : phi) * Q_INV_2PI;
+    return sh;
+  }
+#endif
   vec3 p0 = v3ga(tv->p0), p1 = v3ga(tv->p1), p2 = v3ga(tv->p2);
   vec3 ng = vnormalize(vcross(vsub(p1, p0), vsub(p2, p0)));
   float w = 1.0f - h.u - h.v;
@@ -54,6 +85,9 @@ QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
 
 /* The origin of a ray leaving the surface at sh in direction dir. */
 QFN vec3 spawn_ray_origin(const SceneView* s, const SurfaceHit* sh, vec3 dir) {
+#if QF_ANALYTIC
+  if (sh->kind != PRIM_TRIANGLE) return offset_ray_origin_analytic(sh->p, sh->p_err, sh->ng, dir);
+#endif
   return offset_ray_origin_err(sh->p, sh->p_err, sh->ng, dir, s->p->ray_eps);
 }
 
