@@ -127,7 +127,10 @@ DeviceInfo select_device(const std::string& sel, int local_rank) {
 ClContext::ClContext(const DeviceInfo& info) : info_(info) {
   try {
     context_ = cl::Context(info.device);
-    queue_ = cl::CommandQueue(context_, info.device);
+    // Profiling timestamps on every command: per-kernel device times for
+    // POCL_TRACING=text and scripts/kernel-times.sh (docs/performance.md);
+    // the cost is two clock reads per command.
+    queue_ = cl::CommandQueue(context_, info.device, CL_QUEUE_PROFILING_ENABLE);
   } catch (const cl::Error& e) {
     throw_cl("creating a context on " + info.name, e);
   }
