@@ -37,7 +37,7 @@ names = [n for line in sys.argv[2].splitlines() for n in line.split(":")[1].spli
 pat = re.compile(r"^QFN ((?:[A-Za-z0-9_]+ )*[A-Za-z0-9_]+[ *]+)(" + "|".join(names) + r")\(", re.M)
 for f in root.rglob("*.h"):
     t = f.read_text()
-    u = pat.sub(lambda m: "QFN __attribute__((noinline)) " + m.group(1) + m.group(2) + "(", t)
+    u = pat.sub(lambda m: "static __attribute__((noinline)) " + m.group(1) + m.group(2) + "(", t)
     if u != t: f.write_text(u)
 PYEOF
 export POCL_CACHE_DIR="$OUT/pocl-cache" QUASAR_CACHE_DIR="$OUT/program-cache"

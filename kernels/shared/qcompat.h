@@ -13,7 +13,7 @@
 #ifdef __OPENCL_VERSION__
   /* Bit-level agreement with the host build is tested: no a*b+c -> fma. */
   #pragma OPENCL FP_CONTRACT OFF
-  #define QFN static inline __attribute__((always_inline)) /* all inlined: +26 % on PoCL, docs/performance.md */
+  #define QFN static inline __attribute__((always_inline)) /* all inlined: 7-26 % faster on PoCL (docs/performance.md) */
   #define QG __global
   #define QC __constant
   #define QSTATIC_ASSERT(name, cond) typedef char qassert_##name[(cond) ? 1 : -1]
