@@ -10,9 +10,12 @@
 // The last column compares process CPU time instead of wall time (both sides
 // run on all --threads / PoCL threads): on a machine shared with other jobs
 // it varies much less than the wall-time ratio.
+// Each tree width of --bvh (default 4,8: BvhNode and the compressed
+// BvhNode8) gets its rows, with its node count, node bytes and tree memory
+// (nodes + triangles).
 //   scripts/bench-trace.sh [--level 8] [--rays 1000000] [--threads 2]
 //                          [--leaf 8] [--sweep 1,2,4,8,16] [--traversal-cost 1]
-//                          [--device SEL] [--no-device]
+//                          [--bvh 4,8] [--device SEL] [--no-device]
 #include <embree3/rtcore.h>
 
 #include <stdlib.h>
@@ -212,7 +215,7 @@ Secs host_trace(const FlatBvh& bvh, const Rays& rays, int threads, std::vector<i
   return parallel_for(rays.size(), threads, [&](size_t b, size_t e) {
     for (size_t i = b; i < e; ++i) {
       Hit h;
-      bvh_intersect(bvh.nodes.data(), bvh.tris.data(), rays.o(i), rays.d(i), Q_BIG, &h);
+      flat_intersect(bvh, rays.o(i), rays.d(i), Q_BIG, &h);
       prim[i] = h.prim;
     }
   });
@@ -227,11 +230,11 @@ struct DeviceRun {
 // work-group size), then the best of `reps` timed launches.
 DeviceRun device_trace(ClContext& ctx, cl::Program& prog, const FlatBvh& bvh, const Rays& rays, int reps) {
   const int n = (int)rays.size();
-  cl::Buffer nodes = ctx.buffer_from("BVH nodes", bvh.nodes);
+  cl::Buffer nodes = bvh.width == 8 ? ctx.buffer_from("BVH nodes", bvh.nodes8) : ctx.buffer_from("BVH nodes", bvh.nodes);
   cl::Buffer tris = ctx.buffer_from("BVH triangles", bvh.tris);
   cl::Buffer rb = ctx.buffer_from("rays", rays.r);
   cl::Buffer hb = ctx.buffer("hits", sizeof(Hit) * (size_t)n, nullptr, CL_MEM_WRITE_ONLY);
-  cl::Kernel k(prog, "trace_closest");
+  cl::Kernel k(prog, bvh.width == 8 ? "trace8_closest" : "trace_closest");
   k.setArg(0, nodes), k.setArg(1, tris), k.setArg(2, rb), k.setArg(3, n), k.setArg(4, hb);
   const cl::NDRange global((size_t)(n + 63) / 64 * 64), local(64);
   DeviceRun run;
@@ -267,7 +270,7 @@ int run(int argc, char** argv) {
   size_t n_rays = 1000000;
   std::string device_sel;
   bool use_device = true;
-  std::vector<int> sweep;
+  std::vector<int> sweep, widths = {4, 8};
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -281,6 +284,7 @@ int run(int argc, char** argv) {
     else if (a == "--traversal-cost") traversal_cost = std::stof(next());
     else if (a == "--reps") reps = std::stoi(next());
     else if (a == "--sweep") sweep = parse_list(next());
+    else if (a == "--bvh") widths = parse_list(next());
     else if (a == "--device") device_sel = next();
     else if (a == "--no-device") use_device = false;
     else throw std::invalid_argument("unknown argument " + a + " (see bench/bench_trace.cpp)");
@@ -323,13 +327,16 @@ int run(int argc, char** argv) {
                 cold.from_cache ? " (from cache?)" : "", cached.ms, cached.from_cache ? " (from cache)" : " (NOT cached)");
   }
 
-  std::printf("\n%-5s %8s %8s %6s %8s | %-10s %9s %9s %9s %7s %7s %7s\n", "leaf", "build", "flatten", "depth",
-              "nodes", "rays", "Embree", "host", "OpenCL", "host/E", "CL/E", "cpu");
+  std::printf("\n%-5s %-5s %8s %8s %6s %8s %9s | %-10s %9s %9s %9s %7s %7s %7s\n", "width", "leaf", "build",
+              "flatten", "depth", "nodes", "memory", "rays", "Embree", "host", "OpenCL", "host/E", "CL/E", "cpu");
+  for (int width : widths)
   for (int lf : sweep) {
     BvhBuildOptions opt;
+    opt.width = width;
     opt.max_leaf_size = lf;
     opt.traversal_cost = traversal_cost;
     FlatBvh bvh = build_bvh(pos.data(), mesh.tris.size(), opt);
+    const double tree_mb = (double)(node_bytes(bvh) + bvh.tris.size() * sizeof(TriVerts)) / 1e6;
     // Embree is re-measured next to each contender, best of `reps` each, so
     // that the ratios compare runs made under the same machine load.
     std::vector<int> ph_inco, ph_cam;
@@ -349,23 +356,28 @@ int run(int argc, char** argv) {
     }
     auto row = [&](const char* name, Secs te, Secs th, const DeviceRun& d, size_t n, bool first) {
       double me = n / te.wall / 1e6, mh = n / th.wall / 1e6, md = ctx ? n / d.seconds.wall / 1e6 : 0.0;
+      const size_t nodes = bvh.width == 8 ? bvh.nodes8.size() : bvh.nodes.size();
       if (first)
-        std::printf("%-5d %6.0fms %6.0fms %6d %8zu | ", lf, bvh.build_ms, bvh.flatten_ms, bvh.depth, bvh.nodes.size());
+        std::printf("%-5d %-5d %6.0fms %6.0fms %6d %8zu %7.1fMB | ", width, lf, bvh.build_ms, bvh.flatten_ms,
+                    bvh.depth, nodes, tree_mb);
       else
-        std::printf("%-5s %8s %8s %6s %8s | ", "", "", "", "", "");
+        std::printf("%-5s %-5s %8s %8s %6s %8s %9s | ", "", "", "", "", "", "", "");
       std::printf("%-10s %7.2f M %7.2f M %7.2f M %7.2f %7.2f %7.2f\n", name, me, mh, md, mh / me, ctx ? md / me : 0.0,
                   ctx ? te.cpu / d.seconds.cpu : 0.0);
     };
     row("incoherent", te_inco, th_inco, d_inco, inco.size(), true);
     row("camera", te_cam, th_cam, d_cam, cam.size(), false);
-    std::printf("%-5s %39s   same prim as Embree: host %.3f %% / %.3f %%", "", "", agree(ph_inco, pe_inco),
+    std::printf("%-5s node %3zu bytes, nodes %.1f MB, triangles %.1f MB;  same prim as Embree: host %.3f %% / %.3f %%",
+                "", bvh.width == 8 ? sizeof(BvhNode8) : sizeof(BvhNode), (double)node_bytes(bvh) / 1e6,
+                (double)(bvh.tris.size() * sizeof(TriVerts)) / 1e6, agree(ph_inco, pe_inco),
                 agree(ph_cam, pe_cam));
     if (ctx) std::printf(", OpenCL %.3f %% / %.3f %%", agree(d_inco.prim, pe_inco), agree(d_cam.prim, pe_cam));
     std::printf("\n");
   }
   if (ctx) {
-    // The IEEE build (no fast-math, what the bit-exact device test uses), last leaf size.
+    // The IEEE build (no fast-math, what the bit-exact device test uses), last leaf size and width.
     BvhBuildOptions opt;
+    opt.width = widths.back();
     opt.max_leaf_size = sweep.back();
     opt.traversal_cost = traversal_cost;
     FlatBvh bvh = build_bvh(pos.data(), mesh.tris.size(), opt);
@@ -373,8 +385,8 @@ int run(int argc, char** argv) {
     Secs te;
     for (int r = 0; r < reps; ++r) te = best_of(te, embree.trace(inco, threads, pe));
     DeviceRun d = device_trace(*ctx, prog_ieee, bvh, inco, reps);
-    std::printf("\nOpenCL without -cl-fast-relaxed-math, leaf %d, incoherent: %.2f Mrays/s (%.2f x Embree, cpu %.2f)\n",
-                sweep.back(), inco.size() / d.seconds.wall / 1e6, te.wall / d.seconds.wall, te.cpu / d.seconds.cpu);
+    std::printf("\nOpenCL without -cl-fast-relaxed-math, width %d, leaf %d, incoherent: %.2f Mrays/s (%.2f x Embree, cpu %.2f)\n",
+                widths.back(), sweep.back(), inco.size() / d.seconds.wall / 1e6, te.wall / d.seconds.wall, te.cpu / d.seconds.cpu);
   }
   std::printf("\nMrays/s; ratios against Embree rtcIntersect1 measured in this run (vary 15-20 %% run to run);\n"
               "cpu: the same ratio of process CPU time per ray (steadier when other jobs share the machine).\n");

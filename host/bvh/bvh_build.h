@@ -7,8 +7,11 @@
 // carrying its original triangle index in `prim`. The same layout is read by
 // kernels/shared/intersect.h on the host and on every OpenCL device.
 //
-// Guarantees: depth <= BVH_MAX_DEPTH (what the traversal stack of intersect.h
-// allows); node boxes are padded outward (see intersect.h, "Boxes"); non-finite
+// With BvhBuildOptions::width 8 the tree is 8-wide and compressed (BvhNode8,
+// 96 bytes; kernels/shared/types.h and intersect.h), flattened the same way.
+//
+// Guarantees: depth <= BVH_MAX_DEPTH, or BVH8_MAX_DEPTH for width 8 (what the
+// traversal stacks of intersect.h allow); node boxes are padded outward (see intersect.h, "Boxes"); non-finite
 // input is rejected before anything is built; the root is always node 0, with
 // no lanes for 0 triangles and one leaf lane for a single leaf.
 #pragma once
@@ -16,7 +19,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "kernels/shared/types.h"
+#include "kernels/shared/intersect.h"
 
 namespace quasar {
 
@@ -37,15 +40,22 @@ struct BvhBuildOptions {
   // cost 1 and a faster build.
   float traversal_cost = 4.0f;
   float intersection_cost = 1.0f;
-  // Deepest node allowed (0..BVH_MAX_DEPTH; 0: the root alone), for kernels
-  // that want a smaller stack. When Embree's SAH tree cannot meet it, a median
-  // split is built instead (depth about log4(n / max_leaf_size)); if even that
+  // Deepest node allowed (0..BVH_MAX_DEPTH for width 4, 0..BVH8_MAX_DEPTH for
+  // width 8; 0: the root alone; -1: that maximum), for kernels that want a
+  // smaller stack. When Embree's SAH tree cannot meet it, a median split is
+  // built instead (depth about log_width(n / max_leaf_size)); if even that
   // is too deep, build_bvh throws std::invalid_argument.
-  int max_depth = BVH_MAX_DEPTH;
+  int max_depth = -1;
+  // 4: BvhNode (FlatBvh::nodes); 8: the compressed BvhNode8 (FlatBvh::nodes8),
+  // Embree's maxBranchingFactor 8, child boxes quantised to 8 bits, slots in
+  // octant order (types.h). The triangle array has the same format for both.
+  int width = 4;
 };
 
 struct FlatBvh {
-  std::vector<BvhNode> nodes;
+  int width = 4;                 // which of the two node arrays is filled
+  std::vector<BvhNode> nodes;    // width 4
+  std::vector<BvhNode8> nodes8;  // width 8
   std::vector<TriVerts> tris;
   double build_ms = 0.0;    // input checks, primitive setup and rtcBuildBVH
   double flatten_ms = 0.0;  // tree to arrays
@@ -58,5 +68,20 @@ struct FlatBvh {
 // when the count does not fit the int offsets of BvhNode, std::runtime_error if
 // Embree fails for another reason.
 FlatBvh build_bvh(const float* tri_pos, size_t tri_count, const BvhBuildOptions& options = {});
+
+// The closest hit and the any-hit query of intersect.h on whichever tree b holds.
+inline int flat_intersect(const FlatBvh& b, vec3 o, vec3 d, float tmax, Hit* hit) {
+  return b.width == 8 ? bvh8_intersect(b.nodes8.data(), b.tris.data(), o, d, tmax, hit)
+                      : bvh_intersect(b.nodes.data(), b.tris.data(), o, d, tmax, hit);
+}
+inline int flat_occluded(const FlatBvh& b, vec3 o, vec3 d, float tmax) {
+  return b.width == 8 ? bvh8_occluded(b.nodes8.data(), b.tris.data(), o, d, tmax)
+                      : bvh_occluded(b.nodes.data(), b.tris.data(), o, d, tmax);
+}
+
+// Bytes of the node array (the tree's memory without the triangles).
+inline size_t node_bytes(const FlatBvh& b) {
+  return b.width == 8 ? b.nodes8.size() * sizeof(BvhNode8) : b.nodes.size() * sizeof(BvhNode);
+}
 
 }  // namespace quasar

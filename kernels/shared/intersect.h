@@ -43,23 +43,68 @@
  *    error bound where the vertices are far from the hit), spawned rays from
  *    offset_ray_origin_err.
  *
- * Stack bound (BVH_STACK_SIZE): at each node traversal pushes the (at most
- * four) inner children the ray enters and pops the nearest to visit next, so
- * every ancestor of the current node leaves at most three entries behind: at
- * a node of depth k (edges from the root) the stack holds at most 3 k entries
- * before its own pushes, 3 k + 4 after. Nodes of the deepest level have only
- * leaf children and push nothing, so a tree of depth D (the deepest node) needs
- * 3 (D - 1) + 4 = 3 D + 1 entries: BVH_STACK_SIZE = 3 BVH_MAX_DEPTH + 1.
+ * Stack bound (BVH_STACK_SIZE): at each node the closest-hit traversal
+ * pushes the (at most four) children the ray enters, inner nodes and leaves
+ * alike, and pops the nearest; entries above an inner child are popped (and
+ * their subtrees finished) before it, so every ancestor of the current node
+ * leaves at most three entries behind: at a node of depth k (edges from the
+ * root) the stack holds at most 3 k entries before its own pushes, 3 k + 4
+ * after. A tree of depth D (the deepest node) so needs 3 D + 4 entries:
+ * BVH_STACK_SIZE = 3 BVH_MAX_DEPTH + 4. (Until the 8-wide tree came this read
+ * 3 D + 1, counting only inner children; that holds for bvh_occluded, which
+ * tests leaves at once, but not for bvh_intersect, which pushes them.)
  * build_bvh() guarantees depth <= BVH_MAX_DEPTH: it asks Embree for that
  * maxDepth, checks the depth of the flattened tree, and falls back to a
  * median-split build (depth about log4(triangles / leaf size)) if Embree cannot
- * meet it. */
+ * meet it.
+ *
+ * The 8-wide compressed tree (BvhNode8, bvh8_intersect, bvh8_occluded)
+ *  - Compressed boxes: child c's plane on axis a is b = org[a] + q * s[a],
+ *    q = 0..255, s[a] = 2^e[a]. The builder picks e[a] and org[a] = k 2^e[a]
+ *    (k an integer) with |k| + 255 < 2^24, so b = (k + q) 2^e[a] is a float;
+ *    q * s[a] (a power-of-two scaling of an integer below 2^8) and the sum
+ *    are then exact in float arithmetic, fused or not, on every device: the
+ *    traversal sees the box [org + qlo s, org + qhi s] itself, no rounding.
+ *    The builder rounds outward: qlo = the largest q with org + q s <= the
+ *    (padded) child bound below, qhi = the smallest with org + q s >= the
+ *    bound above, both checked in exact (double) arithmetic. So the box
+ *    traversal tests contains the padded child box, which contains every
+ *    primitive of the child's subtree. The slab test on it is the 4-wide
+ *    one, t = (b - o) * (1/d) with the exit scaled by RAY_BOX_ROBUST, whose
+ *    guarantee (a ray that meets a box in exact arithmetic is not reported
+ *    to miss it) holds for any box with float planes: it holds for the
+ *    quantised box, and a ray that meets a primitive meets the padded
+ *    child box, hence the larger quantised box, hence is not culled.
+ *    Quantisation only adds false positives (boxes at most one step s[a]
+ *    larger per side; s[a] <= the node's extent / 255 except where the
+ *    24-bit bound on k forces s[a] up to about one ulp of org[a]).
+ *  - Child order: slots are in octant order (types.h); the ray's octant o
+ *    (sign bits of its direction) gives the visiting rank k of slot k ^ o.
+ *    Closest hit pushes the entered children farthest rank first, each by
+ *    insertion on its entry distance, as the 4-wide traversal does; the
+ *    octant order makes the pushes arrive almost sorted.
+ *  - Stack bound (BVH8_STACK_SIZE): as above with eight lanes: each ancestor
+ *    leaves at most seven entries, a node pushes at most eight, so a tree of
+ *    depth D needs 7 D + 8 entries (closest hit pushes leaves too; the
+ *    deepest nodes push only leaves); bvh_occluded pushes inner children
+ *    only, 7 (D - 1) + 8 <= 7 D + 8. build_bvh() keeps D <= BVH8_MAX_DEPTH
+ *    for the 8-wide tree as for the 4-wide one (Embree's maxDepth, a check,
+ *    an 8-way median-split fallback).
+ *  - Leaves: the triangle range [tri_base + first, + count) of the 4-wide
+ *    tree's format; every traversal tests a leaf's primitives through
+ *    prim_intersect. */
 #ifndef QUASAR_INTERSECT_H
 #define QUASAR_INTERSECT_H
 #include "qcompat.h"
 #include "types.h"
 
-#define BVH_STACK_SIZE (3 * BVH_MAX_DEPTH + 1)
+#define BVH_STACK_SIZE (3 * BVH_MAX_DEPTH + 4)
+#define BVH8_STACK_SIZE (7 * BVH8_MAX_DEPTH + 8)
+/* A test may define BVH_STACK_PROBE(sp) before including this header to see
+ * the stack's fill after each node's pushes (tests/cpu/test_bvh_stack.cpp). */
+#ifndef BVH_STACK_PROBE
+#define BVH_STACK_PROBE(sp)
+#endif
 
 /* 1 + 16 eps = 1 + 2^-20, exactly representable (see "Boxes" above). */
 #define RAY_BOX_ROBUST 1.00000095367431640625f
@@ -192,6 +237,13 @@ QFN int tri_intersect_watertight(vec3 o, vec3 d, QG const TriVerts* tri, float t
   return tri_intersect_pre(&r, tri, tmax, t, u, v);
 }
 
+/* The primitive test of the leaves: primitive i of the BVH's primitive array
+ * against the ray, hits with 0 < t <= tmax. Every traversal (4- and 8-wide,
+ * closest and any hit) calls this one function. */
+QFN int prim_intersect(const RayPre* r, QG const TriVerts* prims, int i, float tmax, float* t, float* u, float* v) {
+  return tri_intersect_pre(r, prims + i, tmax, t, u, v);
+}
+
 /* Entry distances into the four child boxes of node n; lanes the ray does
  * not enter within (0, tmax] get -1. */
 QFN qf4 ray_box4(const RayPre* r, QG const BvhNode* n, float tmax) {
@@ -241,6 +293,7 @@ QFN int bvh_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, 
       stack_count[j] = n->count[c];
       stack_t[j] = t;
     }
+    BVH_STACK_PROBE(sp);
     /* Pop until a node that can still hold a closer hit, testing leaves. */
     for (;;) {
       if (sp == 0) return hit->prim >= 0;
@@ -253,7 +306,7 @@ QFN int bvh_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, 
       }
       for (int i = stack[sp]; i < stack[sp] + count; ++i) {
         float t, u, v;
-        if (tri_intersect_pre(&r, tris + i, hit->t, &t, &u, &v)) {
+        if (prim_intersect(&r, tris, i, hit->t, &t, &u, &v)) {
           hit->t = t;
           hit->u = u;
           hit->v = v;
@@ -283,9 +336,132 @@ QFN int bvh_occluded(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, v
       }
       for (int i = n->child[c]; i < n->child[c] + count; ++i) {
         float t, u, v;
-        if (tri_intersect_pre(&r, tris + i, tmax, &t, &u, &v)) return 1;
+        if (prim_intersect(&r, tris, i, tmax, &t, &u, &v)) return 1;
       }
     }
+    BVH_STACK_PROBE(sp);
+    if (sp == 0) return 0;
+    ni = stack[--sp];
+  }
+}
+
+/* ---- 8-wide compressed tree ---------------------------------------------- */
+
+/* The scale 2^e of axis a (0..2) of node n, from its biased exponent byte. */
+QFN float bvh8_scale(QG const BvhNode8* n, int a) { return as_float(((n->exps >> (8 * a)) & 0xffu) << 23); }
+
+/* The octant of a ray: bit a set where its direction is negative on axis a. */
+QFN int ray_octant(const RayPre* r) { return (r->ix < 0.0f) | ((r->iy < 0.0f) << 1) | ((r->iz < 0.0f) << 2); }
+
+/* One axis of the slab test on eight quantised boxes: the planes
+ * org + q s (exact, see "Compressed boxes") minus the origin, times 1/d. */
+QFN qf8 ray_plane8(QG const uchar* q, float org, float s, float o, float inv) {
+  qf8 b = qf8_add(qf8_splat(org), qf8_mul(qf8_bytes(q), qf8_splat(s)));
+  return qf8_mul(qf8_sub(b, qf8_splat(o)), qf8_splat(inv));
+}
+
+/* Entry distances into the eight child boxes of node n; slots the ray does
+ * not enter within (0, tmax] get -1. The same slab test as ray_box4. */
+QFN qf8 ray_box8(const RayPre* r, QG const BvhNode8* n, float tmax) {
+  QG const uchar* q = (QG const uchar*)n->q;
+  float sx = bvh8_scale(n, 0), sy = bvh8_scale(n, 1), sz = bvh8_scale(n, 2);
+  qf8 t0x = ray_plane8(q + 8 * r->nx, n->org[0], sx, r->ox, r->ix);
+  qf8 t1x = ray_plane8(q + 8 * (r->nx ^ 1), n->org[0], sx, r->ox, r->ix);
+  qf8 t0y = ray_plane8(q + 8 * r->ny, n->org[1], sy, r->oy, r->iy);
+  qf8 t1y = ray_plane8(q + 8 * (r->ny ^ 1), n->org[1], sy, r->oy, r->iy);
+  qf8 t0z = ray_plane8(q + 8 * r->nz, n->org[2], sz, r->oz, r->iz);
+  qf8 t1z = ray_plane8(q + 8 * (r->nz ^ 1), n->org[2], sz, r->oz, r->iz);
+  qf8 tn = qf8_max(qf8_max(t0x, t0y), qf8_max(t0z, qf8_splat(0.0f)));
+  qf8 tf = qf8_mul(qf8_min(qf8_min(t1x, t1y), qf8_min(t1z, qf8_splat(tmax))), qf8_splat(RAY_BOX_ROBUST));
+  return qf8_le_else(tn, tf, -1.0f);
+}
+
+/* Closest hit on the 8-wide tree: as bvh_intersect, with the slots taken in
+ * the ray's octant order (farthest rank pushed first). */
+QFN int bvh8_intersect(QG const BvhNode8* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax, Hit* hit) {
+  RayPre r = ray_prepare(o, d);
+  const int far_first = ray_octant(&r) ^ 7;
+  int stack[BVH8_STACK_SIZE];       /* child: node index or first primitive */
+  int stack_count[BVH8_STACK_SIZE]; /* 0: inner node, else leaf primitives */
+  float stack_t[BVH8_STACK_SIZE];
+  int sp = 0;
+  hit->prim = -1;
+  hit->t = tmax;
+  hit->u = 0.0f;
+  hit->v = 0.0f;
+  int ni = 0;
+  for (;;) {
+    QG const BvhNode8* n = nodes + ni;
+    QG const uchar* first = (QG const uchar*)n->lane;
+    QG const uchar* count = first + 8;
+    float te[8];
+    qf8_store(ray_box8(&r, n, hit->t), te);
+    int base = sp;
+    for (int k = 0; k < 8; ++k) {
+      int c = k ^ far_first;
+      float t = te[c];
+      int cn = count[c];
+      if (t < 0.0f || cn == BVH8_COUNT_EMPTY) continue;
+      int j = sp++;
+      for (; j > base && stack_t[j - 1] < t; --j) {
+        stack[j] = stack[j - 1];
+        stack_count[j] = stack_count[j - 1];
+        stack_t[j] = stack_t[j - 1];
+      }
+      stack[j] = (cn == BVH8_COUNT_INNER ? n->child_base : n->tri_base) + first[c];
+      stack_count[j] = cn;
+      stack_t[j] = t;
+    }
+    BVH_STACK_PROBE(sp);
+    for (;;) {
+      if (sp == 0) return hit->prim >= 0;
+      --sp;
+      if (stack_t[sp] > hit->t * RAY_BOX_ROBUST) continue;
+      int cn = stack_count[sp];
+      if (cn == 0) {
+        ni = stack[sp];
+        break;
+      }
+      for (int i = stack[sp]; i < stack[sp] + cn; ++i) {
+        float t, u, v;
+        if (prim_intersect(&r, tris, i, hit->t, &t, &u, &v)) {
+          hit->t = t;
+          hit->u = u;
+          hit->v = v;
+          hit->prim = tris[i].prim;
+        }
+      }
+    }
+  }
+}
+
+/* Any hit with 0 < t <= tmax on the 8-wide tree. */
+QFN int bvh8_occluded(QG const BvhNode8* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax) {
+  RayPre r = ray_prepare(o, d);
+  const int far_first = ray_octant(&r) ^ 7;
+  int stack[BVH8_STACK_SIZE];
+  int sp = 0;
+  int ni = 0;
+  for (;;) {
+    QG const BvhNode8* n = nodes + ni;
+    QG const uchar* first = (QG const uchar*)n->lane;
+    QG const uchar* count = first + 8;
+    float te[8];
+    qf8_store(ray_box8(&r, n, tmax), te);
+    for (int k = 0; k < 8; ++k) {
+      int c = k ^ far_first;
+      int cn = count[c];
+      if (te[c] < 0.0f || cn == BVH8_COUNT_EMPTY) continue;
+      if (cn == BVH8_COUNT_INNER) {
+        stack[sp++] = n->child_base + first[c];
+        continue;
+      }
+      for (int i = n->tri_base + first[c]; i < n->tri_base + first[c] + cn; ++i) {
+        float t, u, v;
+        if (prim_intersect(&r, tris, i, tmax, &t, &u, &v)) return 1;
+      }
+    }
+    BVH_STACK_PROBE(sp);
     if (sp == 0) return 0;
     ni = stack[--sp];
   }

@@ -8,6 +8,8 @@
  * QL_FIELD(T, f) for the offset of f. */
 #define QUASAR_LAYOUT_FIELDS \
   QL_SIZE(BvhNode) QL_FIELD(BvhNode, box) QL_FIELD(BvhNode, child) QL_FIELD(BvhNode, count) \
+  QL_SIZE(BvhNode8) QL_FIELD(BvhNode8, org) QL_FIELD(BvhNode8, exps) QL_FIELD(BvhNode8, child_base) \
+  QL_FIELD(BvhNode8, tri_base) QL_FIELD(BvhNode8, lane) QL_FIELD(BvhNode8, q) \
   QL_SIZE(TriVerts) QL_FIELD(TriVerts, p0) QL_FIELD(TriVerts, prim) QL_FIELD(TriVerts, p1) \
   QL_FIELD(TriVerts, p2) \
   QL_SIZE(TriShade) QL_FIELD(TriShade, n0) QL_FIELD(TriShade, material) QL_FIELD(TriShade, n1) \

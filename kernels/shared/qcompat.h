@@ -27,6 +27,7 @@
   #define QC
   #define QSTATIC_ASSERT(name, cond) static_assert(cond, #name)
   typedef unsigned int uint;
+  typedef unsigned char uchar;
   QFN float clamp(float x, float lo, float hi) { return x < lo ? lo : (x > hi ? hi : x); }
   QFN int clamp(int x, int lo, int hi) { return x < lo ? lo : (x > hi ? hi : x); }
   QFN uint as_uint(float f) { uint u; memcpy(&u, &f, 4); return u; }
@@ -74,6 +75,34 @@ QFN qf4 qf4_mul(qf4 a, qf4 b) { for (int i = 0; i < 4; ++i) a.s[i] *= b.s[i]; re
 QFN qf4 qf4_min(qf4 a, qf4 b) { for (int i = 0; i < 4; ++i) a.s[i] = qmin(a.s[i], b.s[i]); return a; }
 QFN qf4 qf4_max(qf4 a, qf4 b) { for (int i = 0; i < 4; ++i) a.s[i] = qmax(a.s[i], b.s[i]); return a; }
 QFN qf4 qf4_le_else(qf4 a, qf4 b, float s) { for (int i = 0; i < 4; ++i) a.s[i] = a.s[i] <= b.s[i] ? a.s[i] : s; return a; }
+#endif
+
+/* Eight float lanes, for the eight child boxes of a BVH8 node: float8 (one
+ * AVX register, two SSE ones) on the device, an array on the host; the same
+ * IEEE-exact lane-wise operations as qf4. qf8_bytes converts eight unsigned
+ * bytes (the quantised planes) to floats, exactly. */
+#ifdef __OPENCL_VERSION__
+typedef float8 qf8;
+QFN qf8 qf8_bytes(QG const uchar* p) { return convert_float8(vload8(0, p)); }
+QFN void qf8_store(qf8 a, float* p) { vstore8(a, 0, p); }
+QFN qf8 qf8_splat(float s) { return (float8)(s); }
+QFN qf8 qf8_add(qf8 a, qf8 b) { return a + b; }
+QFN qf8 qf8_sub(qf8 a, qf8 b) { return a - b; }
+QFN qf8 qf8_mul(qf8 a, qf8 b) { return a * b; }
+QFN qf8 qf8_min(qf8 a, qf8 b) { return select(b, a, a < b); }
+QFN qf8 qf8_max(qf8 a, qf8 b) { return select(b, a, a > b); }
+QFN qf8 qf8_le_else(qf8 a, qf8 b, float s) { return select((float8)(s), a, a <= b); }
+#else
+typedef struct { float s[8]; } qf8;
+QFN qf8 qf8_bytes(const uchar* p) { qf8 r; for (int i = 0; i < 8; ++i) r.s[i] = (float)p[i]; return r; }
+QFN void qf8_store(qf8 a, float* p) { for (int i = 0; i < 8; ++i) p[i] = a.s[i]; }
+QFN qf8 qf8_splat(float s) { qf8 r; for (int i = 0; i < 8; ++i) r.s[i] = s; return r; }
+QFN qf8 qf8_add(qf8 a, qf8 b) { for (int i = 0; i < 8; ++i) a.s[i] += b.s[i]; return a; }
+QFN qf8 qf8_sub(qf8 a, qf8 b) { for (int i = 0; i < 8; ++i) a.s[i] -= b.s[i]; return a; }
+QFN qf8 qf8_mul(qf8 a, qf8 b) { for (int i = 0; i < 8; ++i) a.s[i] *= b.s[i]; return a; }
+QFN qf8 qf8_min(qf8 a, qf8 b) { for (int i = 0; i < 8; ++i) a.s[i] = qmin(a.s[i], b.s[i]); return a; }
+QFN qf8 qf8_max(qf8 a, qf8 b) { for (int i = 0; i < 8; ++i) a.s[i] = qmax(a.s[i], b.s[i]); return a; }
+QFN qf8 qf8_le_else(qf8 a, qf8 b, float s) { for (int i = 0; i < 8; ++i) a.s[i] = a.s[i] <= b.s[i] ? a.s[i] : s; return a; }
 #endif
 
 typedef struct { float x, y, z; } vec3;

@@ -29,8 +29,46 @@ typedef struct {
 } BvhNode;
 
 /* Deepest node (edges from the root) build_bvh allows: the traversal stack
- * of intersect.h holds 3 BVH_MAX_DEPTH + 1 entries. */
+ * of intersect.h holds 3 BVH_MAX_DEPTH + 4 entries. */
 #define BVH_MAX_DEPTH 21
+/* A node of the 8-wide compressed BVH (BVH8), 96 bytes: the boxes of up to
+ * eight children quantised to 8 bits relative to the node's own box, as in
+ * compressed wide BVHs for GPUs (Ylitie, Karras and Laine, "Efficient
+ * Incoherent Ray Traversal on GPUs Through Compressed Wide BVHs", HPG 2017).
+ * Child c's plane on axis a is org[a] + q * 2^e[a], q an unsigned byte,
+ * computed exactly in float (host/bvh/bvh_build.cpp chooses org and e so that
+ * it is; intersect.h, "Compressed boxes"). Bytes are addressed as bytes
+ * (uchar pointers on both sides), so the layout does not depend on the
+ * byte order of a 32-bit word.
+ *  - exps: byte a (a = 0, 1, 2) is e[a] + 127, the scale's float exponent
+ *    field; byte 3 is 0.
+ *  - q: row r = 2 a (lower planes) or 2 a + 1 (upper) is bytes 8 r .. 8 r + 7,
+ *    one per slot, as BvhNode.box.
+ *  - lane: bytes 0-7 `first` and 8-15 `count` of each slot. count 1..32: a
+ *    leaf of count triangles from tri_base + first (the range format of the
+ *    4-wide tree); count 0: an inner child, node child_base + first (inner
+ *    children are contiguous, in slot order); count 255: an empty slot (its
+ *    q rows are 255 below and 0 above, an inverted box).
+ *  - Slots are ordered by direction (octant order): slot s holds the child
+ *    nearest along the diagonal direction whose sign bits are s (bit a set:
+ *    negative on axis a), so that a ray of octant s visits slots in the order
+ *    s, s ^ 1, ..., s ^ 7 front to back (approximately).
+ * Node 0 is the root. */
+typedef struct {
+  float org[3];
+  uint exps;
+  int child_base; /* node index of the first inner child */
+  int tri_base;   /* first triangle of the leaf children, contiguous in slot order */
+  int pad[2];
+  uint lane[4];   /* first[8], count[8] as bytes */
+  uint q[12];     /* 6 rows of 8 bytes */
+} BvhNode8;
+#define BVH8_COUNT_INNER 0
+#define BVH8_COUNT_EMPTY 255
+/* Deepest node of the 8-wide tree: its traversal stack holds
+ * 7 BVH8_MAX_DEPTH + 8 entries (intersect.h). */
+#define BVH8_MAX_DEPTH 12
+
 /* Box of an empty lane: inverted on every axis, so that for every ray the
  * near plane's distance exceeds the far one's, and finite (its products with
  * RAY_INV_BIG stay below FLT_MAX) for builds with finite-only maths. */
@@ -298,6 +336,7 @@ typedef struct {
 
 /* ---- Layout checks, same numbers on both sides ---------------------------- */
 QSTATIC_ASSERT(bvhnode_size, sizeof(BvhNode) == 128);
+QSTATIC_ASSERT(bvhnode8_size, sizeof(BvhNode8) == 96);
 QSTATIC_ASSERT(triverts_size, sizeof(TriVerts) == 48);
 QSTATIC_ASSERT(trishade_size, sizeof(TriShade) == 80);
 QSTATIC_ASSERT(material_size, sizeof(Material) == 144);

@@ -12,6 +12,9 @@
 //    hits a convex mesh on the outer side, always hits it on the inner side;
 //  - non-finite input is rejected naming the triangle; 0 and 1 triangles work;
 //    coordinates over many orders of magnitude keep depth <= BVH_MAX_DEPTH.
+// Each of these runs on the 4-wide tree (Bvh.*) and on the 8-wide compressed
+// one (Bvh8.*); Bvh8.QuantisedBoxesContainSubtrees and Bvh8.LayoutInvariants
+// check the compressed layout itself, tests/cpu/test_bvh_stack.cpp the stack.
 // Seeds are fixed; QUASAR_TEST_SEED overrides.
 #include <embree3/rtcore.h>
 #include <gtest/gtest.h>
@@ -363,6 +366,19 @@ struct Tally {
 
 const float kScales[] = {1e-4f, 1e-2f, 1.0f, 1e2f, 1e4f};
 
+BvhBuildOptions with_width(int width) {
+  BvhBuildOptions o;
+  o.width = width;
+  return o;
+}
+int depth_limit(int width) { return width == 8 ? BVH8_MAX_DEPTH : BVH_MAX_DEPTH; }
+size_t node_count(const FlatBvh& b) { return b.width == 8 ? b.nodes8.size() : b.nodes.size(); }
+
+// Each test body runs for both widths: TEST(Bvh, X) on 4, TEST(Bvh8, X) on 8.
+#define BVH_TEST_BOTH_WIDTHS(Name, body) \
+  TEST(Bvh, Name) { body(4); }          \
+  TEST(Bvh8, Name) { body(8); }
+
 std::vector<Mesh> unit_meshes() {
   std::mt19937 rng(test_seed(7));
   return {soup(8000, rng), icosphere(4), box(8)};
@@ -376,7 +392,7 @@ std::vector<Mesh> unit_meshes() {
 // >= 99.99 % of all rays must be the same as Embree's or judged correct. Every 8th ray is also traced by
 // brute force over all triangles with the same float test, which the BVH must
 // reproduce bit for bit (distance; the triangle too unless tied at that distance).
-TEST(Bvh, MatchesEmbree) {
+void matches_embree(int width) {
   std::mt19937 rng(test_seed(1));
   Tally all, generic;
   std::map<int, Tally> by_kind;
@@ -387,8 +403,8 @@ TEST(Bvh, MatchesEmbree) {
       const vec3 c = v3(0.3f, -0.2f, 0.1f);
       Mesh m = scaled(unit, s, c);
       std::vector<float> pos = m.pos();
-      FlatBvh bvh = build_bvh(pos.data(), m.tris.size());
-      ASSERT_LE(bvh.depth, BVH_MAX_DEPTH);
+      FlatBvh bvh = build_bvh(pos.data(), m.tris.size(), with_width(width));
+      ASSERT_LE(bvh.depth, depth_limit(width));
       EmbreeScene ref(m);
       Judge judge{m};
       std::vector<TriVerts> flat(m.tris.size());
@@ -399,7 +415,7 @@ TEST(Bvh, MatchesEmbree) {
         for (size_t ri = 0; ri < rays.size(); ++ri) {
           const Ray& r = rays[ri];
           Hit h;
-          bvh_intersect(bvh.nodes.data(), bvh.tris.data(), r.o, r.d, Q_BIG, &h);
+          flat_intersect(bvh, r.o, r.d, Q_BIG, &h);
           Hit e = ref.intersect(r.o, r.d, Q_BIG);
           Tally& k = by_kind[r.kind];
           const bool is_generic = r.kind <= 2;
@@ -461,8 +477,9 @@ TEST(Bvh, MatchesEmbree) {
   EXPECT_GE(match, 99.99);
   EXPECT_EQ(brute_bad, 0);
 }
+BVH_TEST_BOTH_WIDTHS(MatchesEmbree, matches_embree)
 
-TEST(Bvh, NoLeaksFromInsideClosedMeshes) {
+void no_leaks_from_inside(int width) {
   std::mt19937 rng(test_seed(2));
   long rays_total = 0;
   for (const Mesh& unit : unit_meshes()) {
@@ -471,18 +488,18 @@ TEST(Bvh, NoLeaksFromInsideClosedMeshes) {
       const vec3 c = v3(-0.7f, 0.4f, 0.25f);
       Mesh m = scaled(unit, s, c);
       std::vector<float> pos = m.pos();
-      FlatBvh bvh = build_bvh(pos.data(), m.tris.size());
+      FlatBvh bvh = build_bvh(pos.data(), m.tris.size(), with_width(width));
       std::vector<Ray> rays = make_rays(unit, m, s, c, 2000, rng, true);
       long escaped = 0, unoccluded = 0;
       for (const Ray& r : rays) {
         Hit h;
-        if (!bvh_intersect(bvh.nodes.data(), bvh.tris.data(), r.o, r.d, Q_BIG, &h)) {
+        if (!flat_intersect(bvh, r.o, r.d, Q_BIG, &h)) {
           if (escaped++ < 5)
             ADD_FAILURE() << unit.name << " scale " << s << ": " << kKinds[r.kind] << " ray from (" << r.o.x << ", "
                           << r.o.y << ", " << r.o.z << ") dir (" << r.d.x << ", " << r.d.y << ", " << r.d.z
                           << ") escaped";
         }
-        unoccluded += !bvh_occluded(bvh.nodes.data(), bvh.tris.data(), r.o, r.d, Q_BIG);
+        unoccluded += !flat_occluded(bvh, r.o, r.d, Q_BIG);
       }
       rays_total += (long)rays.size();
       EXPECT_EQ(escaped, 0) << unit.name << " scale " << s;
@@ -491,8 +508,9 @@ TEST(Bvh, NoLeaksFromInsideClosedMeshes) {
   }
   std::printf("  %ld rays from inside, none escaped\n", rays_total);
 }
+BVH_TEST_BOTH_WIDTHS(NoLeaksFromInsideClosedMeshes, no_leaks_from_inside)
 
-TEST(Bvh, SpawnedRaysDoNotSelfIntersect) {
+void spawned_rays_do_not_self_intersect(int width) {
   std::mt19937 rng(test_seed(3));
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
   long spawned = 0;
@@ -501,12 +519,12 @@ TEST(Bvh, SpawnedRaysDoNotSelfIntersect) {
       const vec3 c = v3(0.3f, -0.2f, 0.1f);
       Mesh m = scaled(unit, s, c);
       std::vector<float> pos = m.pos();
-      FlatBvh bvh = build_bvh(pos.data(), m.tris.size());
+      FlatBvh bvh = build_bvh(pos.data(), m.tris.size(), with_width(width));
       std::vector<Ray> rays = make_rays(unit, m, s, c, 600, rng, false);
       long self = 0, outer_hit = 0, inner_miss = 0;
       for (const Ray& r : rays) {
         Hit h;
-        if (!bvh_intersect(bvh.nodes.data(), bvh.tris.data(), r.o, r.d, Q_BIG, &h)) continue;
+        if (!flat_intersect(bvh, r.o, r.d, Q_BIG, &h)) continue;
         TriVerts tv = tri_of(m, h.prim);
         vec3 p0 = v3a(tv.p0), p1 = v3a(tv.p1), p2 = v3a(tv.p2);
         // The hit point from the barycentrics (what offset_ray_origin expects).
@@ -535,7 +553,7 @@ TEST(Bvh, SpawnedRaysDoNotSelfIntersect) {
           if (std::fabs(vdot(w, n)) < 1e-3f) continue;  // grazing: the side is ill-defined
           vec3 o = offset_ray_origin(p, ng, w);
           Hit h2;
-          int got = bvh_intersect(bvh.nodes.data(), bvh.tris.data(), o, w, Q_BIG, &h2);
+          int got = flat_intersect(bvh, o, w, Q_BIG, &h2);
           ++spawned;
           if (got && h2.prim == h.prim) {
             if (self++ < 5)
@@ -564,6 +582,7 @@ TEST(Bvh, SpawnedRaysDoNotSelfIntersect) {
   std::printf("  %ld spawned rays checked\n", spawned);
   EXPECT_GT(spawned, 20000);
 }
+BVH_TEST_BOTH_WIDTHS(SpawnedRaysDoNotSelfIntersect, spawned_rays_do_not_self_intersect)
 
 TEST(Bvh, RejectsNonFiniteVertices) {
   std::mt19937 rng(test_seed(4));
@@ -583,38 +602,39 @@ TEST(Bvh, RejectsNonFiniteVertices) {
   }
 }
 
-TEST(Bvh, ZeroAndOneTriangle) {
-  FlatBvh empty = build_bvh(nullptr, 0);
-  ASSERT_EQ(empty.nodes.size(), 1u);
+void zero_and_one_triangle(int width) {
+  FlatBvh empty = build_bvh(nullptr, 0, with_width(width));
+  ASSERT_EQ(node_count(empty), 1u);
   EXPECT_TRUE(empty.tris.empty());
   Hit h;
-  EXPECT_FALSE(bvh_intersect(empty.nodes.data(), empty.tris.data(), v3(0, 0, -1), v3(0, 0, 1), Q_BIG, &h));
+  EXPECT_FALSE(flat_intersect(empty, v3(0, 0, -1), v3(0, 0, 1), Q_BIG, &h));
   EXPECT_EQ(h.prim, -1);
-  EXPECT_FALSE(bvh_occluded(empty.nodes.data(), empty.tris.data(), v3(0, 0, -1), v3(0, 0, 1), Q_BIG));
+  EXPECT_FALSE(flat_occluded(empty, v3(0, 0, -1), v3(0, 0, 1), Q_BIG));
 
   const float tri[9] = {-1, -1, 0, 1, -1, 0, 0, 1, 0};
-  FlatBvh one = build_bvh(tri, 1);
-  ASSERT_EQ(one.nodes.size(), 1u);
+  FlatBvh one = build_bvh(tri, 1, with_width(width));
+  ASSERT_EQ(node_count(one), 1u);
   ASSERT_EQ(one.tris.size(), 1u);
   EXPECT_EQ(one.depth, 0);
-  ASSERT_TRUE(bvh_intersect(one.nodes.data(), one.tris.data(), v3(0.25f, 0, -2), v3(0, 0, 1), Q_BIG, &h));
+  ASSERT_TRUE(flat_intersect(one, v3(0.25f, 0, -2), v3(0, 0, 1), Q_BIG, &h));
   EXPECT_EQ(h.prim, 0);
   EXPECT_EQ(h.t, 2.0f);
   // p = (1-u-v) p0 + u p1 + v p2 = (0.25, 0, 0)
   EXPECT_NEAR(-(1 - h.u - h.v) + h.u, 0.25f, 1e-6f);
   EXPECT_NEAR(-(1 - h.u - h.v) - h.u + h.v, 0.0f, 1e-6f);
   // Both faces hit (nothing culled); tmax bounds the hit; behind the origin misses.
-  EXPECT_TRUE(bvh_intersect(one.nodes.data(), one.tris.data(), v3(0.25f, 0, 2), v3(0, 0, -1), Q_BIG, &h));
-  EXPECT_FALSE(bvh_intersect(one.nodes.data(), one.tris.data(), v3(0.25f, 0, -2), v3(0, 0, 1), 1.99f, &h));
-  EXPECT_TRUE(bvh_occluded(one.nodes.data(), one.tris.data(), v3(0.25f, 0, -2), v3(0, 0, 1), 2.0f));
-  EXPECT_FALSE(bvh_occluded(one.nodes.data(), one.tris.data(), v3(0.25f, 0, -2), v3(0, 0, 1), 1.99f));
-  EXPECT_FALSE(bvh_intersect(one.nodes.data(), one.tris.data(), v3(0.25f, 0, 2), v3(0, 0, 1), Q_BIG, &h));
+  EXPECT_TRUE(flat_intersect(one, v3(0.25f, 0, 2), v3(0, 0, -1), Q_BIG, &h));
+  EXPECT_FALSE(flat_intersect(one, v3(0.25f, 0, -2), v3(0, 0, 1), 1.99f, &h));
+  EXPECT_TRUE(flat_occluded(one, v3(0.25f, 0, -2), v3(0, 0, 1), 2.0f));
+  EXPECT_FALSE(flat_occluded(one, v3(0.25f, 0, -2), v3(0, 0, 1), 1.99f));
+  EXPECT_FALSE(flat_intersect(one, v3(0.25f, 0, 2), v3(0, 0, 1), Q_BIG, &h));
 }
+BVH_TEST_BOTH_WIDTHS(ZeroAndOneTriangle, zero_and_one_triangle)
 
 // Triangles spread geometrically over 8 orders of magnitude push binned SAH
 // towards one-triangle-per-level chains; the tree must still fit the stack and
 // answer like Embree.
-TEST(Bvh, DepthBoundOnSkewedInput) {
+void depth_bound_on_skewed_input(int width) {
   Mesh m;
   m.name = "skewed";
   for (int i = 0; i < 4000; ++i) {
@@ -626,9 +646,9 @@ TEST(Bvh, DepthBoundOnSkewedInput) {
     m.tris.push_back({3 * i, 3 * i + 1, 3 * i + 2});
   }
   std::vector<float> pos = m.pos();
-  FlatBvh bvh = build_bvh(pos.data(), m.tris.size());
+  FlatBvh bvh = build_bvh(pos.data(), m.tris.size(), with_width(width));
   std::printf("  depth %d%s\n", bvh.depth, bvh.fallback ? " (median-split fallback)" : "");
-  ASSERT_LE(bvh.depth, BVH_MAX_DEPTH);
+  ASSERT_LE(bvh.depth, depth_limit(width));
   EmbreeScene ref(m);
   std::mt19937 rng(test_seed(5));
   std::uniform_real_distribution<float> u(-0.9f, 0.9f);
@@ -639,26 +659,30 @@ TEST(Bvh, DepthBoundOnSkewedInput) {
     vec3 o = v3(target.x * 0.5f, 5.0f * u(rng), 5.0f);
     vec3 d = vsub(target, o);
     Hit h;
-    bvh_intersect(bvh.nodes.data(), bvh.tris.data(), o, d, Q_BIG, &h);
+    flat_intersect(bvh, o, d, Q_BIG, &h);
     Hit e = ref.intersect(o, d, Q_BIG);
     bad += !(h.prim == e.prim && (h.prim < 0 || close_rel(h.t, e.t, 1e-5f)));
   }
   EXPECT_LE(bad, 1);
 }
+BVH_TEST_BOTH_WIDTHS(DepthBoundOnSkewedInput, depth_bound_on_skewed_input)
 
 // A depth bound Embree's SAH cannot meet forces the median-split fallback,
 // which must meet it and trace like brute force; an impossible bound throws.
-TEST(Bvh, MedianSplitFallback) {
+void median_split_fallback(int width) {
   std::mt19937 rng(test_seed(6));
   Mesh m = soup(5000, rng);
   std::vector<float> pos = m.pos();
-  BvhBuildOptions opt;
+  BvhBuildOptions opt = with_width(width);
   opt.max_leaf_size = 8;
-  opt.max_depth = 4;  // quarters: 5000 -> 1250 -> 313 -> 79 -> 20 at depth 4 -> leaves of 5;
-                      // SAH with Embree's 8-level margin cannot
+  // Quarters: 5000 -> 1250 -> 313 -> 79 -> 20 at depth 4 -> leaves of 5;
+  // eighths: 5000 -> 625 -> 78 -> 10 at depth 3 -> leaves of 1-2. SAH with
+  // Embree's 8-level margin cannot meet either.
+  const int possible = width == 8 ? 3 : 4;
+  opt.max_depth = possible;
   FlatBvh bvh = build_bvh(pos.data(), m.tris.size(), opt);
   EXPECT_TRUE(bvh.fallback);
-  EXPECT_LE(bvh.depth, 4);
+  EXPECT_LE(bvh.depth, possible);
   std::vector<TriVerts> flat(m.tris.size());
   for (size_t i = 0; i < m.tris.size(); ++i) flat[i] = tri_of(m, (int)i);
   std::uniform_real_distribution<float> u(-1.0f, 1.0f);
@@ -666,7 +690,7 @@ TEST(Bvh, MedianSplitFallback) {
   for (int i = 0; i < 2000; ++i) {
     vec3 o = v3(3 * u(rng), 3 * u(rng), 3 * u(rng)), d = vsub(v3(u(rng), u(rng), u(rng)), o);
     Hit h, b;
-    bvh_intersect(bvh.nodes.data(), bvh.tris.data(), o, d, Q_BIG, &h);
+    flat_intersect(bvh, o, d, Q_BIG, &h);
     b.prim = -1;
     b.t = Q_BIG;
     for (const TriVerts& tv : flat) {
@@ -676,9 +700,10 @@ TEST(Bvh, MedianSplitFallback) {
     bad += !((h.prim < 0) == (b.prim < 0) && (h.prim < 0 || as_uint(h.t) == as_uint(b.t)));
   }
   EXPECT_EQ(bad, 0);
-  opt.max_depth = 3;
+  opt.max_depth = possible - 1;
   EXPECT_THROW(build_bvh(pos.data(), m.tris.size(), opt), std::invalid_argument);
 }
+BVH_TEST_BOTH_WIDTHS(MedianSplitFallback, median_split_fallback)
 
 // The flattened layout: node 0 the root, every other node the inner child of
 // exactly one lane, after its parent; every triangle in exactly one leaf lane,
@@ -744,6 +769,254 @@ TEST(Bvh, LayoutInvariants) {
     for (int s : seen) ASSERT_EQ(s, 1);
     EXPECT_EQ(max_depth, bvh.depth);
   }
+}
+
+// ---- The 8-wide compressed layout ---------------------------------------------
+// Meshes whose node boxes are degenerate or badly scaled for 8-bit planes.
+std::vector<Mesh> quantisation_meshes() {
+  std::mt19937 rng(test_seed(8));
+  std::vector<Mesh> ms;
+  ms.push_back(soup(3000, rng));
+  ms.push_back(icosphere(3));
+  ms.push_back(box(6));
+  // Flat: every triangle in the plane z = 0.3 (boxes of zero height before
+  // padding), and a soup flat along x.
+  Mesh flat = soup(2000, rng);
+  flat.name = "flat z";
+  for (vec3& v : flat.verts) v.z = 0.3f;
+  ms.push_back(flat);
+  Mesh flat_x = soup(2000, rng);
+  flat_x.name = "flat x";
+  for (vec3& v : flat_x.verts) v.x = -0.7f;
+  ms.push_back(flat_x);
+  // Huge coordinates: a unit soup at 1e7 (one ulp is 1), and one spanning 1e7.
+  Mesh huge = scaled(soup(2000, rng), 1.0f, v3(1e7f, -1e7f, 3e6f));
+  huge.name = "soup at 1e7";
+  ms.push_back(huge);
+  Mesh wide = scaled(soup(2000, rng), 1e7f, v3(0, 0, 0));
+  wide.name = "soup of 1e7";
+  ms.push_back(wide);
+  // Tiny: a soup of size 1e-6 at the origin and one at 1 (node extents of
+  // a few ulps of their coordinates).
+  Mesh tiny = scaled(soup(2000, rng), 1e-6f, v3(0, 0, 0));
+  tiny.name = "soup of 1e-6";
+  ms.push_back(tiny);
+  Mesh tiny1 = scaled(soup(2000, rng), 1e-6f, v3(1e6f, 1e6f, -1e6f));
+  tiny1.name = "soup of 1e-6 at 1";
+  ms.push_back(tiny1);
+  // Degenerate triangles: all three vertices one point.
+  Mesh points;
+  points.name = "point triangles";
+  std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+  for (int i = 0; i < 1000; ++i) {
+    points.verts.push_back(v3(u(rng), u(rng), u(rng)));
+    points.tris.push_back({i, i, i});
+  }
+  ms.push_back(points);
+  return ms;
+}
+
+// A slot's box as traversal computes it (float, intersect.h ray_plane8) and
+// as the exact value (double, from the raw bytes).
+struct SlotBox {
+  float lo[3], hi[3];
+  double lo_exact[3], hi_exact[3];
+};
+SlotBox slot_box(const BvhNode8& n, int slot) {
+  const auto* q = reinterpret_cast<const unsigned char*>(n.q);
+  SlotBox b;
+  for (int a = 0; a < 3; ++a) {
+    int e = (int)((n.exps >> (8 * a)) & 0xffu) - 127;
+    int ql = q[8 * (2 * a) + slot], qh = q[8 * (2 * a + 1) + slot];
+    b.lo[a] = n.org[a] + (float)ql * bvh8_scale(&n, a);
+    b.hi[a] = n.org[a] + (float)qh * bvh8_scale(&n, a);
+    b.lo_exact[a] = (double)n.org[a] + std::ldexp((double)ql, e);
+    b.hi_exact[a] = (double)n.org[a] + std::ldexp((double)qh, e);
+  }
+  return b;
+}
+
+// Walks the 8-wide tree: every node reached once from one parent slot, after
+// it; every triangle in exactly one leaf; leaf sizes within the bound; empty
+// slots marked and inverted; every plane exact in float; every slot's box
+// containing every vertex of its subtree strictly (the builder's padding is
+// inside the quantised box); depth as reported. Returns the number of
+// violations (each reported).
+struct Bvh8Walk {
+  const FlatBvh& bvh;
+  const std::vector<float>& pos;
+  int leaf_max;
+  std::vector<int> seen_tri, seen_node;
+  long bad = 0, slots = 0, leaves = 0;
+  int max_depth = 0;
+  std::string name;
+  void fail(const std::string& what) {
+    if (bad++ < 8) ADD_FAILURE() << name << ": " << what;
+  }
+  // Vertices of triangles [t0, t1) inside box b?
+  void check_contains(const SlotBox& b, int t0, int t1, const char* what) {
+    for (int j = t0; j < t1; ++j) {
+      const TriVerts& t = bvh.tris[j];
+      const float* pv[3] = {t.p0, t.p1, t.p2};
+      for (int k = 0; k < 3; ++k)
+        for (int a = 0; a < 3; ++a)
+          if (!(b.lo[a] < pv[k][a] && pv[k][a] < b.hi[a])) {
+            char buf[200];
+            std::snprintf(buf, sizeof buf, "%s: vertex %.9g of triangle %d outside [%.9g, %.9g] on axis %d", what,
+                          pv[k][a], t.prim, b.lo[a], b.hi[a], a);
+            fail(buf);
+            return;
+          }
+    }
+  }
+  // Returns the triangle range [first, end) of node ni's subtree.
+  std::pair<int, int> visit(int ni, int depth) {
+    max_depth = std::max(max_depth, depth);
+    const BvhNode8& n = bvh.nodes8[ni];
+    const auto* first = reinterpret_cast<const unsigned char*>(n.lane);
+    const auto* count = first + 8;
+    const auto* q = reinterpret_cast<const unsigned char*>(n.q);
+    int lo_tri = INT32_MAX, hi_tri = INT32_MIN, inner_seen = 0, leaf_tris = 0;
+    for (int sl = 0; sl < 8; ++sl) {
+      if (count[sl] == BVH8_COUNT_EMPTY) {
+        for (int a = 0; a < 3; ++a)
+          if (q[8 * (2 * a) + sl] != 255 || q[8 * (2 * a + 1) + sl] != 0) fail("empty slot not inverted");
+        continue;
+      }
+      ++slots;
+      SlotBox b = slot_box(n, sl);
+      for (int a = 0; a < 3; ++a)
+        if ((double)b.lo[a] != b.lo_exact[a] || (double)b.hi[a] != b.hi_exact[a]) fail("a plane is not exact in float");
+      if (count[sl] == BVH8_COUNT_INNER) {
+        int ci = n.child_base + first[sl];
+        if (ci <= ni || ci >= (int)bvh.nodes8.size()) {
+          fail("inner child index out of order or range");
+          continue;
+        }
+        if (first[sl] != inner_seen++) fail("inner children not contiguous in slot order");
+        if (seen_node[ci]++) fail("node reached twice");
+        auto r = visit(ci, depth + 1);
+        check_contains(b, r.first, r.second, "inner slot");
+        lo_tri = std::min(lo_tri, r.first), hi_tri = std::max(hi_tri, r.second);
+        continue;
+      }
+      ++leaves;
+      int t0 = n.tri_base + first[sl], t1 = t0 + count[sl];
+      if (count[sl] > leaf_max) fail("leaf larger than max_leaf_size");
+      if (first[sl] != leaf_tris) fail("leaf triangles not contiguous in slot order");
+      leaf_tris += count[sl];
+      if (t1 > (int)bvh.tris.size()) {
+        fail("leaf range out of the triangle array");
+        continue;
+      }
+      for (int j = t0; j < t1; ++j) {
+        ++seen_tri[j];
+        const TriVerts& t = bvh.tris[j];
+        const float* pv[3] = {t.p0, t.p1, t.p2};
+        for (int k = 0; k < 3; ++k)
+          for (int a = 0; a < 3; ++a)
+            if (pv[k][a] != pos[9 * (size_t)t.prim + 3 * k + a]) fail("triangle vertex changed");
+      }
+      check_contains(b, t0, t1, "leaf slot");
+      lo_tri = std::min(lo_tri, t0), hi_tri = std::max(hi_tri, t1);
+    }
+    return {lo_tri, hi_tri};
+  }
+};
+
+void check_bvh8_layout(const std::string& name, const std::vector<float>& pos, size_t tris, int leaf, long* slots) {
+  BvhBuildOptions opt = with_width(8);
+  opt.max_leaf_size = leaf;
+  FlatBvh bvh = build_bvh(pos.data(), tris, opt);
+  ASSERT_EQ(bvh.width, 8);
+  ASSERT_TRUE(bvh.nodes.empty());
+  ASSERT_GE(bvh.nodes8.size(), 1u);
+  Bvh8Walk w{bvh, pos, leaf, std::vector<int>(bvh.tris.size(), 0), std::vector<int>(bvh.nodes8.size(), 0)};
+  w.name = name + " leaf " + std::to_string(leaf);
+  w.seen_node[0] = 1;
+  w.visit(0, 0);
+  for (size_t i = 0; i < bvh.nodes8.size(); ++i)
+    if (w.seen_node[i] != 1) w.fail("node " + std::to_string(i) + " reached " + std::to_string(w.seen_node[i]) + " times");
+  for (size_t i = 0; i < bvh.tris.size(); ++i)
+    if (w.seen_tri[i] != 1) w.fail("triangle slot " + std::to_string(i) + " in " + std::to_string(w.seen_tri[i]) + " leaves");
+  EXPECT_EQ(w.max_depth, bvh.depth) << w.name;
+  EXPECT_LE(bvh.depth, BVH8_MAX_DEPTH) << w.name;
+  EXPECT_EQ(w.bad, 0) << w.name;
+  *slots += w.slots;
+}
+
+TEST(Bvh8, QuantisedBoxesContainSubtrees) {
+  long slots = 0;
+  for (const Mesh& m : quantisation_meshes()) {
+    std::vector<float> pos = m.pos();
+    for (int leaf : {1, 8, 32}) check_bvh8_layout(m.name, pos, m.tris.size(), leaf, &slots);
+  }
+  std::printf("  %ld slots checked\n", slots);
+  EXPECT_GT(slots, 10000);
+}
+
+TEST(Bvh8, LayoutInvariants) {
+  Mesh m = icosphere(4);
+  std::vector<float> pos = m.pos();
+  long slots = 0;
+  for (int leaf : {1, 4, 8}) check_bvh8_layout(m.name, pos, m.tris.size(), leaf, &slots);
+  // 0 and 1 triangles: the root alone, all slots empty / one leaf slot.
+  check_bvh8_layout("empty", pos, 0, 8, &slots);
+  check_bvh8_layout("one triangle", pos, 1, 8, &slots);
+}
+
+// The closest hits of the quantisation meshes against Embree, as MatchesEmbree.
+TEST(Bvh8, DegenerateScenesMatchEmbree) {
+  std::mt19937 rng(test_seed(9));
+  long rays = 0, bad = 0;
+  for (const Mesh& m : quantisation_meshes()) {
+    if (m.name == "point triangles") continue;  // nothing to hit
+    std::vector<float> pos = m.pos();
+    FlatBvh b8 = build_bvh(pos.data(), m.tris.size(), with_width(8));
+    FlatBvh b4 = build_bvh(pos.data(), m.tris.size(), with_width(4));
+    EmbreeScene ref(m);
+    // Rays from outside the mesh's box at targets inside it.
+    vec3 lo = v3s(INFINITY), hi = v3s(-INFINITY);
+    for (const vec3& v : m.verts)
+      lo = v3(std::min(lo.x, v.x), std::min(lo.y, v.y), std::min(lo.z, v.z)),
+      hi = v3(std::max(hi.x, v.x), std::max(hi.y, v.y), std::max(hi.z, v.z));
+    vec3 c = vscale(vadd(lo, hi), 0.5f), ext = vsub(hi, lo);
+    float r = std::max(vmaxc(ext), 1e-30f);
+    std::uniform_real_distribution<float> u(-1.0f, 1.0f);
+    long mb = 0;
+    for (int i = 0; i < 3000; ++i) {
+      vec3 o = vadd(c, vscale(vnormalize(v3(u(rng), u(rng), u(rng))), 2.0f * r));
+      vec3 target;
+      if (i % 2) {
+        const auto& t = m.tris[rng() % m.tris.size()];
+        float a = 0.5f * (u(rng) + 1.0f), bb = 0.5f * (u(rng) + 1.0f) * (1.0f - a);
+        target = vadd(vadd(vscale(m.verts[t[0]], 1.0f - a - bb), vscale(m.verts[t[1]], a)), vscale(m.verts[t[2]], bb));
+      } else {
+        target = vadd(c, vmul(ext, v3(0.5f * u(rng), 0.5f * u(rng), 0.5f * u(rng))));
+      }
+      vec3 d = vsub(target, o);
+      Hit h8, h4;
+      flat_intersect(b8, o, d, Q_BIG, &h8);
+      flat_intersect(b4, o, d, Q_BIG, &h4);
+      Hit e = ref.intersect(o, d, Q_BIG);
+      // The two trees run the same float tests: the same distance bit for bit.
+      bool same = (h8.prim < 0) == (h4.prim < 0) && (h8.prim < 0 || as_uint(h8.t) == as_uint(h4.t));
+      // Embree: the same triangle, or a tie (another triangle at the same distance).
+      bool embree = (h8.prim < 0) == (e.prim < 0) && (h8.prim < 0 || close_rel(h8.t, e.t, 1e-5f));
+      bool occ_ok = flat_occluded(b8, o, d, Q_BIG) == (h8.prim >= 0);
+      ++rays;
+      if (!same || !occ_ok) {
+        if (bad++ < 5)
+          ADD_FAILURE() << m.name << ": 8-wide prim " << h8.prim << " t " << h8.t << ", 4-wide prim " << h4.prim
+                        << " t " << h4.t << (occ_ok ? "" : ", occlusion disagrees");
+      }
+      mb += !embree;
+    }
+    // Embree may differ on rounding-level grazing hits only.
+    EXPECT_LE(mb, 3) << m.name << ": " << mb << " of 3000 rays differ from Embree";
+  }
+  std::printf("  %ld rays, %ld differ between the 8-wide and the 4-wide tree\n", rays, bad);
+  EXPECT_EQ(bad, 0);
 }
 
 }  // namespace
