@@ -16,6 +16,7 @@
 //   scripts/bench-trace.sh [--level 8] [--rays 1000000] [--threads 2]
 //                          [--leaf 8] [--sweep 1,2,4,8,16] [--traversal-cost 1]
 //                          [--bvh 4,8] [--device SEL] [--no-device]
+//                          [--cl-options "-DBVH8_SORT=0"]  (extra OpenCL build options)
 #include <embree3/rtcore.h>
 
 #include <stdlib.h>
@@ -268,7 +269,7 @@ int run(int argc, char** argv) {
   int level = 8, threads = 2, leaf = BvhBuildOptions{}.max_leaf_size, reps = 2;
   float traversal_cost = BvhBuildOptions{}.traversal_cost;
   size_t n_rays = 1000000;
-  std::string device_sel;
+  std::string device_sel, cl_extra;
   bool use_device = true;
   std::vector<int> sweep, widths = {4, 8};
   for (int i = 1; i < argc; ++i) {
@@ -287,6 +288,7 @@ int run(int argc, char** argv) {
     else if (a == "--bvh") widths = parse_list(next());
     else if (a == "--device") device_sel = next();
     else if (a == "--no-device") use_device = false;
+    else if (a == "--cl-options") cl_extra = " " + next();
     else throw std::invalid_argument("unknown argument " + a + " (see bench/bench_trace.cpp)");
   }
   // Cold kernel build: empty program caches for this process (PoCL's and ours).
@@ -319,9 +321,9 @@ int run(int argc, char** argv) {
     DeviceInfo dev = select_device(device_sel);
     ctx.reset(new ClContext(dev));
     BuildReport cold, cached, ieee;
-    prog_fast = ctx->build("trace_test.cl", "-cl-fast-relaxed-math", &cold);
-    prog_fast = ctx->build("trace_test.cl", "-cl-fast-relaxed-math", &cached);
-    prog_ieee = ctx->build("trace_test.cl", "", &ieee);
+    prog_fast = ctx->build("trace_test.cl", "-cl-fast-relaxed-math" + cl_extra, &cold);
+    prog_fast = ctx->build("trace_test.cl", "-cl-fast-relaxed-math" + cl_extra, &cached);
+    prog_ieee = ctx->build("trace_test.cl", cl_extra, &ieee);
     std::printf("OpenCL device: %s (%s)\n", dev.name.c_str(), dev.platform_name.c_str());
     std::printf("kernel build trace_test.cl: cold %.0f ms%s, cached %.0f ms%s\n", cold.ms,
                 cold.from_cache ? " (from cache?)" : "", cached.ms, cached.from_cache ? " (from cache)" : " (NOT cached)");

@@ -100,6 +100,9 @@
 
 #define BVH_STACK_SIZE (3 * BVH_MAX_DEPTH + 4)
 #define BVH8_STACK_SIZE (7 * BVH8_MAX_DEPTH + 8)
+#ifndef BVH8_SORT
+#define BVH8_SORT 1
+#endif
 /* A test may define BVH_STACK_PROBE(sp) before including this header to see
  * the stack's fill after each node's pushes (tests/cpu/test_bvh_stack.cpp). */
 #ifndef BVH_STACK_PROBE
@@ -356,7 +359,7 @@ QFN int ray_octant(const RayPre* r) { return (r->ix < 0.0f) | ((r->iy < 0.0f) <<
 /* One axis of the slab test on eight quantised boxes: the planes
  * org + q s (exact, see "Compressed boxes") minus the origin, times 1/d. */
 QFN qf8 ray_plane8(QG const uchar* q, float org, float s, float o, float inv) {
-  qf8 b = qf8_add(qf8_splat(org), qf8_mul(qf8_bytes(q), qf8_splat(s)));
+  qf8 b = qf8_madd_exact(qf8_bytes(q), qf8_splat(s), qf8_splat(org));
   return qf8_mul(qf8_sub(b, qf8_splat(o)), qf8_splat(inv));
 }
 
@@ -400,14 +403,17 @@ QFN int bvh8_intersect(QG const BvhNode8* nodes, QG const TriVerts* tris, vec3 o
     for (int k = 0; k < 8; ++k) {
       int c = k ^ far_first;
       float t = te[c];
+      if (t < 0.0f) continue;
       int cn = count[c];
-      if (t < 0.0f || cn == BVH8_COUNT_EMPTY) continue;
+      if (cn == BVH8_COUNT_EMPTY) continue;
       int j = sp++;
+#if BVH8_SORT
       for (; j > base && stack_t[j - 1] < t; --j) {
         stack[j] = stack[j - 1];
         stack_count[j] = stack_count[j - 1];
         stack_t[j] = stack_t[j - 1];
       }
+#endif
       stack[j] = (cn == BVH8_COUNT_INNER ? n->child_base : n->tri_base) + first[c];
       stack_count[j] = cn;
       stack_t[j] = t;
@@ -450,8 +456,9 @@ QFN int bvh8_occluded(QG const BvhNode8* nodes, QG const TriVerts* tris, vec3 o,
     qf8_store(ray_box8(&r, n, tmax), te);
     for (int k = 0; k < 8; ++k) {
       int c = k ^ far_first;
+      if (te[c] < 0.0f) continue;
       int cn = count[c];
-      if (te[c] < 0.0f || cn == BVH8_COUNT_EMPTY) continue;
+      if (cn == BVH8_COUNT_EMPTY) continue;
       if (cn == BVH8_COUNT_INNER) {
         stack[sp++] = n->child_base + first[c];
         continue;

@@ -92,6 +92,8 @@ QFN qf8 qf8_mul(qf8 a, qf8 b) { return a * b; }
 QFN qf8 qf8_min(qf8 a, qf8 b) { return select(b, a, a < b); }
 QFN qf8 qf8_max(qf8 a, qf8 b) { return select(b, a, a > b); }
 QFN qf8 qf8_le_else(qf8 a, qf8 b, float s) { return select((float8)(s), a, a <= b); }
+/* a * b + c where the exact result is a float (so fused or not gives the same bits). */
+QFN qf8 qf8_madd_exact(qf8 a, qf8 b, qf8 c) { return fma(a, b, c); }
 #else
 typedef struct { float s[8]; } qf8;
 QFN qf8 qf8_bytes(const uchar* p) { qf8 r; for (int i = 0; i < 8; ++i) r.s[i] = (float)p[i]; return r; }
@@ -103,6 +105,7 @@ QFN qf8 qf8_mul(qf8 a, qf8 b) { for (int i = 0; i < 8; ++i) a.s[i] *= b.s[i]; re
 QFN qf8 qf8_min(qf8 a, qf8 b) { for (int i = 0; i < 8; ++i) a.s[i] = qmin(a.s[i], b.s[i]); return a; }
 QFN qf8 qf8_max(qf8 a, qf8 b) { for (int i = 0; i < 8; ++i) a.s[i] = qmax(a.s[i], b.s[i]); return a; }
 QFN qf8 qf8_le_else(qf8 a, qf8 b, float s) { for (int i = 0; i < 8; ++i) a.s[i] = a.s[i] <= b.s[i] ? a.s[i] : s; return a; }
+QFN qf8 qf8_madd_exact(qf8 a, qf8 b, qf8 c) { return qf8_add(qf8_mul(a, b), c); }
 #endif
 
 typedef struct { float x, y, z; } vec3;
