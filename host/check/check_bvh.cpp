@@ -1,5 +1,5 @@
 // kernels/trace_test.cl against the host build of kernels/shared/intersect.h
-// over the same host/bvh tree. Without options the kernels run under
+// over the same host/bvh tree, the 4-wide one and the 8-wide compressed one. Without options the kernels run under
 // FP_CONTRACT OFF (qcompat.h): closest hits (prim, and t, u, v bit for bit)
 // and occlusion must be identical for every ray. Under -cl-fast-relaxed-math
 // the compiler may reassociate and divide through an approximate reciprocal:
@@ -23,7 +23,7 @@ struct Case {
   const char* name;
   std::vector<float> pos;   // 9 floats per triangle
   std::vector<float> rays;  // 8 floats per ray: o, tmax, d, pad
-  FlatBvh bvh;
+  FlatBvh bvh[2];           // width 4, width 8
 };
 
 void push_ray(std::vector<float>& r, vec3 o, vec3 d, float tmax) {
@@ -83,7 +83,11 @@ std::vector<Case> make_cases(uint32_t seed) {
       vec3 target = v3a(&c.pos[3 * tv]);
       push_ray(c.rays, o, vsub(target, o), Q_BIG);
     }
-    c.bvh = build_bvh(c.pos.data(), c.pos.size() / 9);
+    for (int w = 0; w < 2; ++w) {
+      BvhBuildOptions opt;
+      opt.width = w ? 8 : 4;
+      c.bvh[w] = build_bvh(c.pos.data(), c.pos.size() / 9, opt);
+    }
   }
   return cases;
 }
@@ -99,16 +103,17 @@ struct DeviceHits {
   std::vector<int> occluded;
 };
 
-DeviceHits run_device(ClContext& ctx, cl::Program& prog, const Case& c) {
+DeviceHits run_device(ClContext& ctx, cl::Program& prog, const Case& c, const FlatBvh& bvh) {
   const int n = (int)(c.rays.size() / 8);
-  cl::Buffer nodes = ctx.buffer_from("BVH nodes", c.bvh.nodes);
-  cl::Buffer tris = ctx.buffer_from("BVH triangles", c.bvh.tris);
+  const bool w8 = bvh.width == 8;
+  cl::Buffer nodes = w8 ? ctx.buffer_from("BVH nodes", bvh.nodes8) : ctx.buffer_from("BVH nodes", bvh.nodes);
+  cl::Buffer tris = ctx.buffer_from("BVH triangles", bvh.tris);
   cl::Buffer rays = ctx.buffer_from("rays", c.rays);
   cl::Buffer hits = ctx.buffer("hits", sizeof(Hit) * (size_t)n, nullptr, CL_MEM_WRITE_ONLY);
   cl::Buffer occ = ctx.buffer("occlusion", sizeof(int) * (size_t)n, nullptr, CL_MEM_WRITE_ONLY);
-  cl::Kernel kc(prog, "trace_closest");
+  cl::Kernel kc(prog, w8 ? "trace8_closest" : "trace_closest");
   kc.setArg(0, nodes), kc.setArg(1, tris), kc.setArg(2, rays), kc.setArg(3, n), kc.setArg(4, hits);
-  cl::Kernel ko(prog, "trace_occluded");
+  cl::Kernel ko(prog, w8 ? "trace8_occluded" : "trace_occluded");
   ko.setArg(0, nodes), ko.setArg(1, tris), ko.setArg(2, rays), ko.setArg(3, n), ko.setArg(4, occ);
   ctx.queue().enqueueNDRangeKernel(kc, cl::NullRange, cl::NDRange((size_t)n));
   ctx.queue().enqueueNDRangeKernel(ko, cl::NullRange, cl::NDRange((size_t)n));
@@ -147,16 +152,18 @@ CheckResult check_bvh(const DeviceInfo& dev, const CheckOptions&, bool fast_math
   first.precision(9);
   long total_rays = 0, total_differ = 0;
   int reported = 0;
-  for (const Case& c : cases()) {
-    DeviceHits d = run_device(ctx, prog, c);
+  for (const Case& c : cases())
+  for (const FlatBvh& bvh : c.bvh) {
+    DeviceHits d = run_device(ctx, prog, c, bvh);
+    const std::string name = std::string(c.name) + (bvh.width == 8 ? " (8-wide)" : " (4-wide)");
     const int n = (int)(c.rays.size() / 8);
     Diff diff[2];  // [0]: generic rays, [1]: rays aimed exactly at vertices (ties)
     for (int i = 0; i < n; ++i) {
       const float* ray = &c.rays[8 * (size_t)i];
       vec3 o = v3(ray[0], ray[1], ray[2]), dir = v3(ray[4], ray[5], ray[6]);
       Hit h;
-      bvh_intersect(c.bvh.nodes.data(), c.bvh.tris.data(), o, dir, ray[3], &h);
-      int occ = bvh_occluded(c.bvh.nodes.data(), c.bvh.tris.data(), o, dir, ray[3]);
+      flat_intersect(bvh, o, dir, ray[3], &h);
+      int occ = flat_occluded(bvh, o, dir, ray[3]);
       const Hit& g = d.hits[i];
       Diff& k = diff[i % 4 == 3];
       ++k.rays;
@@ -177,16 +184,16 @@ CheckResult check_bvh(const DeviceInfo& dev, const CheckOptions&, bool fast_math
         k.max_abs_uv = std::max({k.max_abs_uv, std::fabs((double)g.u - h.u), std::fabs((double)g.v - h.v)});
       }
       if (exact && (!same_bits || occ != d.occluded[i]) && reported++ < 3)
-        first << "; " << c.name << " ray " << i << ": host prim " << h.prim << " t " << h.t << " u " << h.u << " v "
+        first << "; " << name << " ray " << i << ": host prim " << h.prim << " t " << h.t << " u " << h.u << " v "
               << h.v << " occ " << occ << ", device prim " << g.prim << " t " << g.t << " u " << g.u << " v " << g.v
               << " occ " << d.occluded[i];
     }
-    log << "   " << c.name << "\n" << diff[0].line("generic rays") << diff[1].line("rays at vertices");
+    log << "   " << name << "\n" << diff[0].line("generic rays") << diff[1].line("rays at vertices");
     for (const Diff& k : diff) {
       total_rays += k.rays;
       if (k.hits <= k.rays / 4) {
         r.passed = false;
-        first << "; " << c.name << ": only " << k.hits << " of " << k.rays << " rays hit (the case tests too little)";
+        first << "; " << name << ": only " << k.hits << " of " << k.rays << " rays hit (the case tests too little)";
       }
     }
     if (exact) {
@@ -200,7 +207,7 @@ CheckResult check_bvh(const DeviceInfo& dev, const CheckOptions&, bool fast_math
       total_differ += diff[0].prim + diff[0].occ;
       if (diff[0].prim > diff[0].rays / 10000 || diff[0].occ > diff[0].rays / 10000) {
         r.passed = false;
-        first << "; " << c.name << ": " << diff[0].prim << " generic rays changed triangle, " << diff[0].occ
+        first << "; " << name << ": " << diff[0].prim << " generic rays changed triangle, " << diff[0].occ
               << " occlusion (at most " << diff[0].rays / 10000 << " allowed)";
       }
     }
