@@ -378,7 +378,7 @@ struct Flattener8 {
           std::memcpy(t.p1, p + 3, 12);
           std::memcpy(t.p2, p + 6, 12);
           t.prim = l->prim[i];
-          t.pad0 = t.pad1 = 0;
+          t.kind = t.pad1 = 0;
         }
         next_leaf += ch->tris;
       } else {
