@@ -228,15 +228,26 @@ Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene,
   if (j.has("plastic")) return parse_plastic(j, max_lobe_angle_deg, m, scene, limits);
   if (j.has("dielectric")) {
     JNode d = j.at("dielectric");
-    if (has_d || has_l || has_m || j.has("split"))
-      d.fail("a dielectric is a material on its own: no \"diffuse\", \"lobe\", \"mirror\" or \"split\" beside it");
-    d.allow_keys({"ior"});
+    if (has_d || has_l || has_m)
+      d.fail("a dielectric is a material on its own: no \"diffuse\", \"lobe\" or \"mirror\" beside it");
+    d.allow_keys({"ior", "alpha", "alpha_u", "alpha_v"});
     JNode ior = d.at("ior");
     double eta = ior.number(1.0, 10.0);
-    if (!(eta > 1.0)) ior.fail("ior must exceed 1");
+    if (!(eta > 1.0) || !(float(eta) > 1.0f)) ior.fail("ior must exceed 1");
     m.spec_kind = SPEC_DIELECTRIC;
     m.ior = float(eta);
-    set3(m.km, v3s(1.0f));
+    parse_alpha(d, m);
+    // A rough dielectric (alpha > 0) is one GGX lobe that reflects and
+    // transmits, classified Fd or Fs by the conductor's width criterion;
+    // "split": {"dielectric": ...} as for a conductor. A smooth one is purely
+    // specular and takes no split.
+    const bool fs = ggx_lobe_is_fs(j, "dielectric", m, max_lobe_angle_deg);  // also checks "split"
+    if (m.alpha_u == 0.0f) {
+      set3(m.km, v3s(1.0f));
+    } else {
+      m.mf_kind = MF_DIELECTRIC;
+      if (fs) m.qs_mask |= QS_LOBE;
+    }
     return m;
   }
 

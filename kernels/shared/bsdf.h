@@ -12,13 +12,17 @@
  *                 conductor of albedo ks or a plastic's rough coat (see
  *                 "Microfacet conductor" and "Plastic" below; a plastic's
  *                 diffuse part is its base under the coat);
+ *                 or a rough dielectric's GGX lobe, which reflects and
+ *                 transmits (see "Rough dielectric" below);
  *   PART_SPEC     purely specular: a mirror (albedo km, times the conductor's
  *                 Fresnel for a smooth conductor) or a smooth dielectric
  *                 (exact unpolarised Fresnel, index ior inside, 1 outside).
  *
  * Directions are in the local shading frame, z = normal, wo and wi pointing
  * away from the surface. For a non-dielectric the caller has flipped the
- * frame so that wo.z > 0; for a dielectric wo.z < 0 means wo is inside.
+ * frame so that wo.z > 0; for a dielectric wo.z < 0 means wo is inside. Only
+ * a rough dielectric has a non-specular part with wi below the surface, or
+ * one seen from below.
  *
  * Choosing a part (bsdf_sample) is the Russian roulette of method.md
  * section 3: among the requested parts, part k is taken with probability
@@ -85,6 +89,8 @@ typedef struct {
 QFN float bsdf_part_albedo(const Bsdf* b, int part) {
   int diel = b->spec_kind == SPEC_DIELECTRIC;
 #if QF_MICROFACET
+  /* A rough dielectric is its lobe alone, which reflects or transmits all. */
+  if (b->mf_kind == MF_DIELECTRIC) return part == PART_LOBE ? 1.0f : 0.0f;
   /* A plastic's parts: the diffuse base (its albedo an upper bound) and the
    * coat, as the lobe (rough) or the mirror (smooth), whose reflectance is
    * at most 1; bsdf_part_albedo_at gives the values for a direction. */
@@ -267,10 +273,142 @@ QFN float ggx_reflect_pdf(const Bsdf* b, vec3 wo, vec3 wi) {
 }
 #endif
 
+/* ---- Rough dielectric (QF_MICROFACET; microfacet.h, fresnel.h) -------------
+ * Mitsuba 3's roughdielectric (src/bsdfs/roughdielectric.cpp; Walter et al.
+ * 2007) with the GGX distribution and visible-normal sampling: a boundary of
+ * index ior inside (against the normal) and 1 outside, seen from either side.
+ * With eta_o the index on wo's side, eta_t the other one and
+ * eta = eta_t / eta_o (ior from outside, 1 / ior from inside):
+ *   reflection, wi on wo's side, m = (wo + wi) / |wo + wi|:
+ *     f = F(wo.m) D(m) G1(wo, m) G1(wi, m) / (4 |wo.z| |wi.z|)
+ *   transmission, wi on the other side, the generalised half vector
+ *   m = +-(wo + eta wi) / |wo + eta wi| turned so that m.z > 0:
+ *     f = (1 - F(wo.m)) D(m) G1(wo, m) G1(wi, m) eta^2 |wo.m| |wi.m|
+ *           / (|wo.z| |wi.z| (wo.m + eta wi.m)^2)
+ * F the exact dielectric Fresnel on the microfacet. G1 is 0 where a
+ * direction sees the other side of m than of the macro surface (microfacet.h),
+ * which is Mitsuba's filter of such pairs. This f is the one for flux (photons;
+ * Mitsuba's TransportMode::Importance, its si.wi being our wo); a camera path
+ * multiplies transmission by bsdf_radiance_scale's (eta_o / eta_t)^2 as for
+ * the smooth dielectric, which is Mitsuba's radiance mode. The flux form obeys
+ *     f(wo, wi) / eta_wi^2 = f(wi, wo) / eta_wo^2
+ * (eta_v the index on v's side; tests/cpu/test_rough_dielectric.cpp).
+ * Sampling (Mitsuba's): m from the visible normals of wo turned above the
+ * surface, reflection with probability F(wo.m), else refraction through m:
+ *     pdf = D_wo(m) F / (4 |wi.m|)  or  D_wo(m) (1 - F) eta^2 |wi.m| / (wo.m + eta wi.m)^2,
+ *     weight f |wi.z| / pdf = G1(wi, m)  (0: wi on the wrong side, the sample is lost).
+ * Near eta = 1 the transmitted lobe is narrow around -wo and wo + eta wi
+ * nearly cancels: it is formed as (wo + wi) + (eta - 1) wi, and the sampler's
+ * refraction and Jacobian use eta_ti |wo.m| - cos_t = (eta_ti^2 - 1) /
+ * (eta_ti |wo.m| + cos_t) and |wo.m| - eta cos_t = (1 - eta^2) / (|wo.m| + eta cos_t),
+ * eta_ti = 1 / eta, which lose nothing to cancellation. */
+
+#if QF_MICROFACET
+/* eta_t / eta_o for wo on the side of sign wo_z. */
+QFN float rough_diel_eta(const Bsdf* b, float wo_z) { return wo_z > 0.0f ? b->ior : 1.0f / b->ior; }
+
+/* F(wo.m) for wo on the side of sign wo_z; *cos_t the refracted |cos|. */
+QFN float rough_diel_fresnel(const Bsdf* b, float wo_z, float c, float* cos_t) {
+  return wo_z > 0.0f ? fresnel_dielectric(c, 1.0f, b->ior, cos_t) : fresnel_dielectric(c, b->ior, 1.0f, cos_t);
+}
+
+/* The (generalised) half vector of a pair, m.z >= 0, and *len2 = |wo + eta wi|^2
+ * (transmission); 0 (and m = 0) for a degenerate pair. */
+QFN vec3 rough_diel_half(vec3 wo, vec3 wi, float eta, int reflect, float* len2) {
+  vec3 h = vadd(wo, wi);
+  if (!reflect) h = vmadd(h, wi, eta - 1.0f);
+  float l2 = vlen2(h);
+  *len2 = l2;
+  if (!(l2 > 0.0f)) return v3s(0.0f);
+  h = vscale(h, (h.z < 0.0f ? -1.0f : 1.0f) / sqrt(l2));
+  return h;
+}
+
+/* f of the rough dielectric (flux form, see above). */
+QFN float rough_diel_eval(const Bsdf* b, vec3 wo, vec3 wi) {
+  if (wo.z == 0.0f || wi.z == 0.0f) return 0.0f;
+  int refl = (wo.z > 0.0f) == (wi.z > 0.0f);
+  float eta = rough_diel_eta(b, wo.z), l2;
+  vec3 m = rough_diel_half(wo, wi, eta, refl, &l2);
+  float d = ggx_d(m, b->ax, b->ay);
+  if (!(d > 0.0f)) return 0.0f;
+  float g = ggx_g1_over_cos(wo, m, b->ax, b->ay) * ggx_g1_over_cos(wi, m, b->ax, b->ay);
+  if (!(g > 0.0f)) return 0.0f;
+  float om = vdot(wo, m), ct;
+  float F = rough_diel_fresnel(b, wo.z, fabs(om), &ct);
+  if (refl) return 0.25f * F * d * g;
+  return (1.0f - F) * d * g * eta * eta * fabs(om) * fabs(vdot(wi, m)) / l2;
+}
+
+/* Density of rough_diel_sample's wi. */
+QFN float rough_diel_pdf(const Bsdf* b, vec3 wo, vec3 wi) {
+  if (wo.z == 0.0f || wi.z == 0.0f) return 0.0f;
+  int refl = (wo.z > 0.0f) == (wi.z > 0.0f);
+  float eta = rough_diel_eta(b, wo.z), l2;
+  vec3 m = rough_diel_half(wo, wi, eta, refl, &l2);
+  float om = vdot(wo, m), im = vdot(wi, m);
+  if (!(om * wo.z > 0.0f) || !(im * wi.z > 0.0f)) return 0.0f;
+  float pm = ggx_pdf_visible(wo.z > 0.0f ? wo : vneg(wo), m, b->ax, b->ay);
+  float ct;
+  float F = rough_diel_fresnel(b, wo.z, fabs(om), &ct);
+  if (refl) return F * 0.25f * ggx_d(m, b->ax, b->ay) * ggx_g1_over_cos(wo, m, b->ax, b->ay); /* pm / (4 |wo.m|) */
+  return pm * (1.0f - F) * eta * eta * fabs(im) / l2;
+}
+
+/* The lobe's sample from u (reflection or transmission) and u1, u2 (the
+ * normal); p the part's selection probability. */
+QFN int rough_diel_sample(const Bsdf* b, vec3 wo, float u, float u1, float u2, float p, BsdfSample* s) {
+  if (wo.z == 0.0f) return 0;
+  vec3 wv = wo.z > 0.0f ? wo : vneg(wo);
+  vec3 m = ggx_sample_visible(wv, b->ax, b->ay, u1, u2);
+  float om = vdot(wo, m);
+  if (!(om * wo.z > 0.0f)) return 0;
+  float c = fabs(om), ct;
+  float F = rough_diel_fresnel(b, wo.z, c, &ct);
+  float pm = ggx_pdf_visible(wv, m, b->ax, b->ay);
+  vec3 wi;
+  if (u < F) {
+    wi = reflect_about(wo, m);
+    if (!(wi.z * wo.z > 0.0f)) return 0;
+    s->pdf = F * 0.25f * ggx_d(m, b->ax, b->ay) * ggx_g1_over_cos(wo, m, b->ax, b->ay); /* pm / (4 |wo.m|) */
+  } else {
+    float eta = rough_diel_eta(b, wo.z), eta_ti = 1.0f / eta;
+    /* wi = m (eta_ti wo.m - sign(wo.m) cos_t) - eta_ti wo (Snell on m). */
+    float k = (eta_ti - 1.0f) * (eta_ti + 1.0f) / (eta_ti * c + ct);
+    wi = vsub(vscale(m, om > 0.0f ? k : -k), vscale(wo, eta_ti));
+    if (!(wi.z * wo.z < 0.0f)) return 0;
+    float den = (1.0f - eta) * (1.0f + eta) / (c + eta * ct); /* |wo.m + eta wi.m| */
+    if (!(den * den > 0.0f)) return 0; /* eta rounded to 1: no lobe to sample */
+    s->pdf = pm * (1.0f - F) * eta * eta * ct / (den * den);
+  }
+  s->wi = wi;
+  s->weight = v3s(ggx_g1(wi, m, b->ax, b->ay) / p);
+  s->part = PART_LOBE;
+  return 1;
+}
+#endif
+
+/* 1 for a rough dielectric: a non-specular lobe on both sides of the surface. */
+QFN int bsdf_rough_dielectric(const Bsdf* b) {
+#if QF_MICROFACET
+  return b->mf_kind == MF_DIELECTRIC;
+#else
+  (void)b;
+  return 0;
+#endif
+}
+
+/* 1 for a smooth dielectric: purely specular, nothing to estimate at its vertices. */
+QFN int bsdf_smooth_dielectric(const Bsdf* b) { return b->spec_kind == SPEC_DIELECTRIC && !bsdf_rough_dielectric(b); }
+
 /* f (no cosine) of the non-specular parts in `parts`. Zero unless both wo and
- * wi are above the surface: a dielectric has no non-specular part. */
+ * wi are above the surface, but for a rough dielectric (above): a smooth
+ * dielectric has no non-specular part. */
 QFN vec3 bsdf_eval(const Bsdf* b, vec3 wo, vec3 wi, int parts) {
   vec3 f = v3s(0.0f);
+#if QF_MICROFACET
+  if (b->mf_kind == MF_DIELECTRIC) return (parts & PART_LOBE) ? v3s(rough_diel_eval(b, wo, wi)) : f;
+#endif
   if (!(wo.z > 0.0f) || !(wi.z > 0.0f) || b->spec_kind == SPEC_DIELECTRIC) return f;
   if (parts & PART_DIFFUSE) f = vscale(b->kd, Q_INV_PI);
 #if QF_MICROFACET
@@ -290,6 +428,9 @@ QFN vec3 bsdf_eval(const Bsdf* b, vec3 wo, vec3 wi, int parts) {
  * outcomes: sum_k P_k pdf_k(wi). Lobe samples that fall below the surface are
  * discarded by bsdf_sample, so the density there is 0, as returned. */
 QFN float bsdf_pdf(const Bsdf* b, vec3 wo, vec3 wi, int parts) {
+#if QF_MICROFACET
+  if (b->mf_kind == MF_DIELECTRIC) return (parts & PART_LOBE) ? rough_diel_pdf(b, wo, wi) : 0.0f;
+#endif
   if (!(wo.z > 0.0f) || !(wi.z > 0.0f) || b->spec_kind == SPEC_DIELECTRIC) return 0.0f;
   float scale = bsdf_select_scale_at(b, wo, parts);
   float p = 0.0f;
@@ -305,10 +446,11 @@ QFN float bsdf_pdf(const Bsdf* b, vec3 wo, vec3 wi, int parts) {
 }
 
 /* For a camera path, which carries radiance: transmission through a
- * dielectric from wi's side to wo's side scales radiance by
- * (eta_wo / eta_wi)^2 (Veach's thesis, section 5.2). bsdf_sample's weight is 1
- * (the flux a photon carries is not scaled), so a radiance-carrying caller
- * multiplies by this; it is 1 for reflection and for every other material. */
+ * dielectric (smooth or rough) from wi's side to wo's side scales radiance by
+ * (eta_wo / eta_wi)^2 (Veach's thesis, section 5.2). bsdf_sample's weight and
+ * bsdf_eval are those for flux (the flux a photon carries is not scaled), so a
+ * radiance-carrying caller multiplies both by this; it is 1 for reflection and
+ * for every other material. */
 QFN float bsdf_radiance_scale(const Bsdf* b, vec3 wo, vec3 wi) {
   if (b->spec_kind != SPEC_DIELECTRIC || (wo.z > 0.0f) == (wi.z > 0.0f)) return 1.0f;
   float eta_wo = wo.z > 0.0f ? 1.0f : b->ior;
@@ -352,6 +494,8 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
   if (x < a_l) {
     float p = a_l * scale;
 #if QF_MICROFACET
+    /* x / a_l is uniform in [0, 1) again: the choice of reflection. */
+    if (b->mf_kind == MF_DIELECTRIC) return rough_diel_sample(b, wo, x / a_l, u1, u2, p, s);
     if (b->mf_kind != MF_NONE) {
       vec3 m = ggx_sample_visible(wo, b->ax, b->ay, u1, u2);
       float om = vdot(wo, m);

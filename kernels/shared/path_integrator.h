@@ -25,18 +25,25 @@ QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Fra
   LightSample ls;
   if (!light_sample(s, sh->p, u0, u1, u2, &ls)) return v3s(0.0f);
   vec3 wi_l = frame_to_local(f, ls.wi);
-  if (wi_l.z <= 0.0f || vdot(ls.wi, sh->ng) <= 0.0f) return v3s(0.0f);
-  vec3 fv = bsdf_eval(b, wo_l, wi_l, parts);
+  /* Above the surface, or below it through a rough dielectric's lobe; the
+   * shading and geometric normals must agree on the side. */
+  if (!(wi_l.z > 0.0f) && !(bsdf_rough_dielectric(b) && wi_l.z < 0.0f)) return v3s(0.0f);
+  if ((vdot(ls.wi, sh->ng) > 0.0f) != (wi_l.z > 0.0f)) return v3s(0.0f);
+  /* Radiance: (eta_o / eta_i)^2 across a transmission (bsdf.h). */
+  vec3 fv = vscale(bsdf_eval(b, wo_l, wi_l, parts), bsdf_radiance_scale(b, wo_l, wi_l));
   if (vmaxc(fv) <= 0.0f) return v3s(0.0f);
   vec3 o = spawn_ray_origin(s, sh, ls.wi);
   *rays += 1; /* one shadow ray (through media: one per call, whatever its segments) */
+#if QF_MEDIA
+  if ((wi_l.z > 0.0f) != (wo_l.z > 0.0f)) med = medium_after(s, sh->prim, ls.wi, med); /* the far side's medium */
+#endif
   vec3 tr = walk_shadow(s, o, ls.wi, ls.dist * (1.0f - SHADOW_RAY_SHORTEN), med);
   if (!(vmaxc(tr) > 0.0f)) return v3s(0.0f);
   float w = 1.0f;
   QG const Light* l = &s->lights[ls.light];
   if (use_mis && !ls.delta && !(l->flags & LIGHT_INVISIBLE))
     w = mis_power(ls.pdf, bsdf_pdf(b, wo_l, wi_l, PART_DIFFUSE | PART_LOBE | PART_SPEC));
-  return vscale(vmul(vmul(fv, ls.li), tr), wi_l.z * w);
+  return vscale(vmul(vmul(fv, ls.li), tr), fabs(wi_l.z) * w);
 }
 
 /* Next-event estimation at a volume point x in medium med, the ray arriving
@@ -148,7 +155,7 @@ QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* be
       spec_run = 0;
       last_pdf = hg_eval(s->media[w.med].g, vdot(v.d, w.d));
     } else {
-      if (v.b.spec_kind != SPEC_DIELECTRIC) {
+      if (!bsdf_smooth_dielectric(&v.b)) {
         vec3 c = vmul(w.T, nee_direct(s, &v.sh, &v.b, v.f, v.wo_l, PART_NONSPEC, 1, w.med, rng, rays));
         *acc = vadd(*acc, c);
         if (!w.cut) *acc_split = vadd(*acc_split, c);

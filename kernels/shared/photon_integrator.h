@@ -44,7 +44,10 @@ QFN void gather_one(QG const Photon* q, const SurfaceHit* sh, const Bsdf* b, Fra
   if (!kd_photon_accept(q, sh->p, sh->ng, KD_ACCEPT_COS, plane)) return;
   int parts = q->tag == TAG_E0 ? parts_e0 : (q->tag == TAG_EQC ? parts_eqc : parts_ed);
   if (!parts) return;
-  vec3 fv = vmul(bsdf_eval(b, wo_l, frame_to_local(f, v3ga(q->wi)), parts), v3ga(q->power));
+  /* A photon from either side of a rough dielectric; radiance takes the
+   * (eta_o / eta_i)^2 of a transmission (bsdf.h). */
+  vec3 wi_l = frame_to_local(f, v3ga(q->wi));
+  vec3 fv = vmul(vscale(bsdf_eval(b, wo_l, wi_l, parts), bsdf_radiance_scale(b, wo_l, wi_l)), v3ga(q->power));
   acc[q->tag] = vadd(acc[q->tag], vscale(fv, k));
   *acc_half = vadd(*acc_half, vscale(fv, k_half));
 }
@@ -242,7 +245,7 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
       continue;
     }
     int fs_parts = 0, fd_parts = 0;
-    if (v.b.spec_kind != SPEC_DIELECTRIC) {
+    if (!bsdf_smooth_dielectric(&v.b)) {
       int present = (bsdf_part_albedo(&v.b, PART_DIFFUSE) > 0.0f ? PART_DIFFUSE : 0) |
                     (bsdf_part_albedo(&v.b, PART_LOBE) > 0.0f ? PART_LOBE : 0);
       fs_parts = material_fs_parts(s, v.sh.mat, p->method) & present;

@@ -114,7 +114,7 @@ QFN void trace_photon(const SceneView* s, uint index, QG Photon* out, QG int* pr
       photon_write(out, prim_out, counter, p->max_photons, v.p, tag, w.events, w.T, index, vneg(v.d),
                    photon_nrm_encode(v.sh.ng), v.sh.prim);
     if (v.at == VERTEX_SURFACE && v.scatterable) {
-      int nonspec = v.b.spec_kind != SPEC_DIELECTRIC &&
+      int nonspec = !bsdf_smooth_dielectric(&v.b) &&
                     (bsdf_part_albedo(&v.b, PART_DIFFUSE) > 0.0f || bsdf_part_albedo(&v.b, PART_LOBE) > 0.0f);
       /* Sensor triangles record every photon, direct ones included, whatever
        * their material: the host takes their irradiance and drops from the

@@ -79,7 +79,9 @@ typedef struct {
  * "specular" multiplier, roughness alpha_u/alpha_v, Fresnel from mf_eta/mf_k),
  * a smooth conductor the mirror (km) with the conductor's Fresnel; a plastic
  * is a diffuse part (kd) under a dielectric coat of index ior: the coat is the
- * lobe part (rough, GGX) or the mirror (smooth), see bsdf.h. */
+ * lobe part (rough, GGX) or the mirror (smooth), see bsdf.h; a rough dielectric
+ * (spec_kind SPEC_DIELECTRIC, mf_kind MF_DIELECTRIC, index ior) is the lobe
+ * part alone, reflecting and transmitting, and has no specular part. */
 typedef struct {
   float kd[3];
   int spec_kind; /* SPEC_NONE, SPEC_MIRROR, SPEC_DIELECTRIC */
@@ -94,7 +96,7 @@ typedef struct {
   int two_sided;
   int qs_mask;       /* QS_DIFFUSE | QS_LOBE: parts declared quasi-specular */
   float mf_eta[3];   /* MF_CONDUCTOR: real part of the relative index; MF_CONDUCTOR_F0: f0 */
-  int mf_kind;       /* MF_NONE, MF_CONDUCTOR, MF_CONDUCTOR_F0, MF_PLASTIC */
+  int mf_kind;       /* MF_NONE, MF_CONDUCTOR, MF_CONDUCTOR_F0, MF_PLASTIC, MF_DIELECTRIC */
   float mf_k[3];     /* MF_CONDUCTOR: imaginary part (extinction) of the index */
   float alpha_u;     /* GGX roughness along the shading frame's tangent (0: smooth) */
   float alpha_v;     /* ... along the bitangent */
@@ -120,6 +122,8 @@ typedef struct {
 #define MF_CONDUCTOR 1    /* complex index eta + i k, exact Fresnel (fresnel.h) */
 #define MF_CONDUCTOR_F0 2 /* normal-incidence reflectance f0, Schlick's Fresnel */
 #define MF_PLASTIC 3      /* Mitsuba's plastic (smooth coat) / roughplastic (GGX coat) */
+#define MF_DIELECTRIC 4   /* with SPEC_DIELECTRIC: Mitsuba's roughdielectric, a GGX lobe that reflects and
+                             transmits (the lobe part, both sides; bsdf.h "Rough dielectric") */
 #define PLASTIC_TABLE_RES 64
 
 /* An image texture: a window into the flat float RGB texel buffer. */

@@ -301,6 +301,64 @@ TEST(SceneMaterials, Conductor) {
   EXPECT_FALSE(plain.features & FEAT_MICROFACET);
 }
 
+// The rough dielectric: "dielectric" with "alpha" (or alpha_u / alpha_v) > 0
+// is one GGX lobe (MF_DIELECTRIC) that reflects and transmits, classified by
+// the conductor's width criterion or by "split": {"dielectric": ...}.
+TEST(SceneMaterials, RoughDielectric) {
+  Scene s = load_text(scene_text(
+      R"({"m": {"diffuse": [0.5, 0.5, 0.5]},
+          "frosted": {"dielectric": {"ior": 1.5, "alpha": 0.3}},
+          "polished": {"dielectric": {"ior": 1.33, "alpha": 0.02}},
+          "brushed": {"dielectric": {"ior": 1.5, "alpha_u": 0.05, "alpha_v": 0.2}, "split": {"dielectric": "Fs"}},
+          "forced_fd": {"dielectric": {"ior": 1.5, "alpha": 0.01}, "split": {"dielectric": "Fd"}},
+          "smooth": {"dielectric": {"ior": 1.5}}})",
+      std::string("[") + kLight + "]"));
+  auto mat = [&](const char* n) { return s.materials[size_t(material_index(s, n))]; };
+  EXPECT_EQ(mat("frosted").spec_kind, SPEC_DIELECTRIC);
+  EXPECT_EQ(mat("frosted").mf_kind, MF_DIELECTRIC);
+  EXPECT_EQ(mat("frosted").ior, 1.5f);
+  EXPECT_EQ(mat("frosted").alpha_u, 0.3f);
+  EXPECT_EQ(mat("frosted").qs_mask, 0);         // 23 deg: Fd
+  EXPECT_EQ(mat("polished").qs_mask, QS_LOBE);  // 1.5 deg < 10 deg: Fs
+  EXPECT_EQ(mat("brushed").alpha_v, 0.2f);
+  EXPECT_EQ(mat("brushed").qs_mask, QS_LOBE);
+  EXPECT_EQ(mat("forced_fd").qs_mask, 0);
+  EXPECT_EQ(mat("smooth").mf_kind, MF_NONE);
+  EXPECT_EQ(mat("smooth").qs_mask, 0);
+  EXPECT_TRUE(s.features & FEAT_MICROFACET);
+  EXPECT_TRUE(s.features & FEAT_DIELECTRIC);
+  EXPECT_TRUE(s.features & FEAT_QS);
+  Scene plain = load_text(scene_text(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}, "g": {"dielectric": {"ior": 1.5}}})",
+                                     std::string("[") + kLight + "]"));
+  EXPECT_FALSE(plain.features & FEAT_MICROFACET);  // the smooth dielectric needs no microfacet code
+}
+
+TEST(SceneMaterials, RoughDielectricErrorsNameThePlace) {
+  struct Bad { const char* mat; const char* where; const char* says; };
+  const Bad cases[] = {
+      {R"({"dielectric": {"ior": 1.5, "alpha": 0.1}, "diffuse": [0.5, 0.5, 0.5]})", "/materials/c/dielectric", "on its own"},
+      {R"({"dielectric": {"ior": 1.5, "alpha": 0.1, "alpha_u": 0.1}})", "/materials/c/dielectric/alpha", "not both"},
+      {R"({"dielectric": {"ior": 1.5, "alpha_v": 0.1}})", "/materials/c/dielectric/alpha_v", "go together"},
+      {R"({"dielectric": {"ior": 1.5, "alpha": 2}})", "/materials/c/dielectric/alpha", ""},
+      {R"({"dielectric": {"ior": 1.5}, "split": {"dielectric": "Fs"}})", "/materials/c/split/dielectric", "smooth"},
+      {R"({"dielectric": {"ior": 1.5, "alpha": 0.1}, "split": {"dielectric": "Fq"}})", "/materials/c/split/dielectric", "Fq"},
+      {R"({"dielectric": {"ior": 1.5, "alpha": 0.1}, "split": {"lobe": "Fs"}})", "/materials/c/split/lobe", "lobe"},
+      {R"({"dielectric": {"ior": 1.5, "roughness": 0.1}})", "/materials/c/dielectric/roughness", "roughness"},
+      {R"({"dielectric": {"ior": 1.00000001, "alpha": 0.1}})", "/materials/c/dielectric/ior", "exceed 1"},
+  };
+  for (const Bad& b : cases) {
+    const std::string text =
+        scene_text(std::string(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}, "c": )") + b.mat + "}", std::string("[") + kLight + "]");
+    try {
+      load_text(text);
+      ADD_FAILURE() << b.mat << " loaded";
+    } catch (const SceneError& e) {
+      EXPECT_EQ(e.json_path(), b.where) << b.mat << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(b.says), std::string::npos) << e.what();
+    }
+  }
+}
+
 // ggx_half_angle_deg against a bisection of D(theta / 2) = D(0) / 2 in double.
 TEST(SceneMaterials, GgxHalfAngle) {
   for (double a : {1e-3, 0.01, 0.05, 0.2, 0.5, 0.7}) {
