@@ -456,7 +456,7 @@ TEST(RoughDielectric, FiniteEverywhere) {
   Rng rng = test_rng(233);
   int samples = 0;
   for (const Case& cs : cases)
-    for (float ior : {1.5f, 1.0001f, 1.0f / 1.5f, 4.0f})
+    for (float ior : {1.5f, 1.0001f, 1.0f / 1.5f, 4.0f, 1.0f})  // 1: an index rounded to 1 (the loader refuses it)
       for (float z : zs)
         for (bool inside : {false, true}) {
           vec3 wo = v3(std::sqrt((1.0f - z) * (1.0f + z)), 0.0f, inside ? -z : z);

@@ -11,7 +11,8 @@
 // alpha 0.1), twin (rough plastic alpha 0.25), roughconductor, environment, spot. The twin
 // found that the rough coat's table held 1 - reflectance instead of the
 // transmittance (3-4 % bright, max|z| 9.6; host/scene/plastic_tables.cpp).
-// DISABLED_: roughdielectric (Quasar has no rough dielectric yet, issue 16).
+// roughdielectric (a rough glass cube and a thin pane) and
+// roughdielectric_box (the cube alone).
 // The conversions of all of them are checked in tests/cpu/test_mitsuba_import.cpp.
 #include <cmath>
 #include <cstdio>
@@ -94,12 +95,18 @@ TEST(MitsubaImport, TwinMatchesMitsuba) { expect_matches_mitsuba("twin", pt_opti
 
 // Rough conductors: isotropic gold and anisotropic copper on Mitsuba's cube,
 // whose face parametrisation (dp/du) the importer now copies: it read max|z|
-// 31 on the cube with Quasar's own. Rough dielectrics: not implemented.
+// 31 on the cube with Quasar's own.
 TEST(MitsubaImport, RoughConductorMatchesMitsuba) {
   expect_matches_mitsuba("roughconductor", pt_options(505, 16), 32);
 }
-TEST(MitsubaImport, DISABLED_RoughDielectricMatchesMitsuba) {
+// Rough dielectrics: a GGX alpha 0.2 glass cube beside a thin dielectric pane
+// (the pane needs the thin dielectric, "dielectric": {"thin": true}), and the
+// same room without the pane (roughdielectric_box.xml, its own reference).
+TEST(MitsubaImport, RoughDielectricMatchesMitsuba) {
   expect_matches_mitsuba("roughdielectric", pt_options(506, 16), 32);
+}
+TEST(MitsubaImport, RoughDielectricBoxMatchesMitsuba) {
+  expect_matches_mitsuba("roughdielectric_box", pt_options(510, 16), 32);
 }
 TEST(MitsubaImport, PlasticMatchesMitsuba) { expect_matches_mitsuba("plastic", pt_options(507, 16), 32); }
 

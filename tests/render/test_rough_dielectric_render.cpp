@@ -80,12 +80,12 @@ Scene slab_and_pane() {
     nlohmann::json objs = nlohmann::json::array();
     for (const auto& o : j["objects"])
       if (o["name"] != "short_block" && o["name"] != "tall_block") objs.push_back(o);
-    objs.push_back({{"name", "slab"}, {"shape", "box"}, {"min", {0.12, 0.10, 0.12}}, {"max", {0.40, 0.13, 0.42}},
+    objs.push_back({{"name", "slab"}, {"shape", "box"}, {"min", {0.10, 0.08, 0.10}}, {"max", {0.26, 0.11, 0.28}},
                     {"material", "frosted"}});
     // A pane facing down (its normal toward the floor), so the camera sees its outside.
     objs.push_back({{"name", "pane"},
                     {"shape", "quad"},
-                    {"vertices", {{0.08, 0.40, 0.10}, {0.48, 0.40, 0.10}, {0.48, 0.40, 0.50}, {0.08, 0.40, 0.50}}},
+                    {"vertices", {{0.33, 0.40, 0.10}, {0.48, 0.40, 0.10}, {0.48, 0.40, 0.30}, {0.33, 0.40, 0.30}}},
                     {"material", "frosted"}});
     j["objects"] = objs;
   });
