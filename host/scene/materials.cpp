@@ -244,20 +244,37 @@ Material parse_material(const JNode& j, double max_lobe_angle_deg, Scene& scene,
   if (j.has("plastic")) return parse_plastic(j, max_lobe_angle_deg, m, scene, limits);
   if (j.has("dielectric")) {
     JNode d = j.at("dielectric");
-    if (has_d || has_l || has_m || j.has("split"))
-      d.fail("a dielectric is a material on its own: no \"diffuse\", \"lobe\", \"mirror\" or \"split\" beside it");
-    d.allow_keys({"ior", "thin"});
+    if (has_d || has_l || has_m)
+      d.fail("a dielectric is a material on its own: no \"diffuse\", \"lobe\" or \"mirror\" beside it");
+    d.allow_keys({"ior", "alpha", "alpha_u", "alpha_v", "thin"});
     JNode ior = d.at("ior");
     double eta = ior.number(1.0, 10.0);
-    if (!(eta > 1.0)) ior.fail("ior must exceed 1");
+    if (!(eta > 1.0) || !(float(eta) > 1.0f)) ior.fail("ior must exceed 1");
     m.spec_kind = SPEC_DIELECTRIC;
     m.ior = float(eta);
-    set3(m.km, v3s(1.0f));
     if (d.boolean_or("thin", false)) {
-      // A thin sheet (Mitsuba's thindielectric, bsdf.h): the same from both sides.
+      // A thin sheet (Mitsuba's thindielectric, bsdf.h): smooth, the same from
+      // both sides, purely specular.
+      for (const char* k : {"alpha", "alpha_u", "alpha_v"})
+        if (d.has(k)) d.at(k).fail("a thin dielectric is smooth: no roughness");
+      if (j.has("split")) j.at("split").fail("a thin dielectric is purely specular and takes no split");
       if (j.has("two_sided") && !m.two_sided) j.at("two_sided").fail("a thin dielectric scatters on both sides");
+      set3(m.km, v3s(1.0f));
       m.spec_kind = SPEC_THIN_DIELECTRIC;
       m.two_sided = 1;
+      return m;
+    }
+    parse_alpha(d, m);
+    // A rough dielectric (alpha > 0) is one GGX lobe that reflects and
+    // transmits, classified Fd or Fs by the conductor's width criterion;
+    // "split": {"dielectric": ...} as for a conductor. A smooth one is purely
+    // specular and takes no split.
+    const bool fs = ggx_lobe_is_fs(j, "dielectric", m, max_lobe_angle_deg);  // also checks "split"
+    if (m.alpha_u == 0.0f) {
+      set3(m.km, v3s(1.0f));
+    } else {
+      m.mf_kind = MF_DIELECTRIC;
+      if (fs) m.qs_mask |= QS_LOBE;
     }
     return m;
   }
