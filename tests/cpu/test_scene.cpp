@@ -773,6 +773,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadCase{"bad_exponent.json", ": /materials/white/lobe/exponent: ", "out of range [1, 1000000]"},
         BadCase{"bad_ior.json", ": /materials/white/dielectric/ior: ", "out of range"},
         BadCase{"dielectric_mixed.json", ": /materials/white/dielectric: ", "on its own"},
+        BadCase{"thin_rough.json", ": /materials/white/dielectric/alpha: ", "a thin dielectric is smooth"},
         BadCase{"bad_shape.json", ": /objects/0/shape: ", "unknown shape \"cone\""},
         BadCase{"bad_light_type.json", ": /lights/0/type: ", "unknown light type \"laser\""},
         BadCase{"too_many_subdivisions.json", ": /objects/0/subdivisions: ", "out of range [0, 6]"},

@@ -52,6 +52,58 @@ inline PassSet render_passes(Scene scene, const RenderOptions& opt, int passes, 
 
 inline void expect_finite(const PassSet& s) { EXPECT_EQ(count_non_finite(s), 0) << "NaN or Inf in a rendered image"; }
 
+// ---- The material render tests (microfacet, rough and thin dielectric) -----
+
+// The material called `name` in `s` (a test failure if there is none).
+inline const Material& material_named(const Scene& s, const char* name) {
+  for (size_t i = 0; i < s.material_names.size(); ++i)
+    if (s.material_names[i] == name) return s.materials[i];
+  ADD_FAILURE() << "no material " << name;
+  return s.materials[0];
+}
+
+// The path-traced reference of a material test: 16 passes of 64 spp at
+// 64 x 64, reflected light only.
+inline PassSet material_reference(const Scene& scene, uint32_t seed) {
+  RenderOptions pt;
+  pt.method = Method::PathTrace;
+  pt.seed = render_seed(seed);
+  pt.spp_per_pass = 64;
+  PassSet ref = render_passes(scene, pt, 16, 64, 64, kReflected);
+  expect_finite(ref);
+  return ref;
+}
+
+// The photon settings of a material test: 200 000 photons and 4 spp a pass,
+// radius 2.4 mm (as test_photon_methods.cpp: the bias stays below the noise of
+// 8 x 8 blocks).
+inline RenderOptions material_photon_options(Method m, int bdd, uint32_t seed) {
+  RenderOptions o;
+  o.method = m;
+  o.bdd = bdd;
+  o.photons = 200000;
+  o.seed = render_seed(seed);
+  o.spp_per_pass = 4;
+  o.radius = 0.0024;
+  return o;
+}
+
+// 16 passes of `opt` at 64 x 64, reflected light, against `ref` by 8 x 8
+// blocks: max |z| within the bound, relMSE within 1.5 times the noise's plus
+// 3e-4, the image mean within 2 % (as test_photon_methods.cpp's
+// expect_matches_reference).
+inline void expect_material_render_matches(const Scene& scene, const RenderOptions& opt, const PassSet& ref,
+                                           const std::string& what) {
+  const PassSet got = render_passes(scene, opt, 16, 64, 64, kReflected);
+  expect_finite(got);
+  BlockComparison c = compare_blocks(got, ref, 8);
+  std::printf("%-40s relMSE %.2e (noise %.2e)  max|z| %.2f over %d blocks  mean ratio %.4f\n  largest:%s\n",
+              what.c_str(), c.rel_mse, c.noise_rel_mse, c.max_abs_z, c.blocks, c.mean_ratio, c.worst.c_str());
+  EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what;
+  EXPECT_LT(c.rel_mse, 1.5 * c.noise_rel_mse + 3e-4) << what;
+  EXPECT_NEAR(c.mean_ratio, 1.0, 0.02) << what;
+}
+
 // ---- Path-traced references, rendered once per test binary ------------------
 
 // Everything that changes a reference render. The cache key is built from

@@ -40,44 +40,6 @@ Scene glass_box(const std::string& materials, Edit edit) {
   return load_scene_from_string(j.dump(), scene_path("cornell_microfacet.json"), scene_path(""));
 }
 
-const Material& material(const Scene& s, const char* name) {
-  for (size_t i = 0; i < s.material_names.size(); ++i)
-    if (s.material_names[i] == name) return s.materials[i];
-  ADD_FAILURE() << "no material " << name;
-  return s.materials[0];
-}
-
-PassSet reference(const Scene& scene) {
-  RenderOptions pt;
-  pt.method = Method::PathTrace;
-  pt.seed = render_seed(1101);
-  pt.spp_per_pass = 64;
-  PassSet ref = render_passes(scene, pt, 16, 64, 64, kReflected);
-  expect_finite(ref);
-  return ref;
-}
-
-RenderOptions photon_options(Method m, int bdd) {
-  RenderOptions o;
-  o.method = m;
-  o.bdd = bdd;
-  o.photons = 200000;
-  o.seed = render_seed(79);
-  o.spp_per_pass = 4;
-  o.radius = 0.0024;  // as test_microfacet_render.cpp
-  return o;
-}
-
-void expect_matches(const PassSet& got, const PassSet& ref, const std::string& what) {
-  expect_finite(got);
-  BlockComparison c = compare_blocks(got, ref, 8);
-  std::printf("%-40s relMSE %.2e (noise %.2e)  max|z| %.2f over %d blocks  mean ratio %.4f\n  largest:%s\n",
-              what.c_str(), c.rel_mse, c.noise_rel_mse, c.max_abs_z, c.blocks, c.mean_ratio, c.worst.c_str());
-  EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what;
-  EXPECT_LT(c.rel_mse, 1.5 * c.noise_rel_mse + 3e-4) << what;
-  EXPECT_NEAR(c.mean_ratio, 1.0, 0.02) << what;
-}
-
 Scene slab_and_pane() {
   return glass_box(R"({"frosted": {"dielectric": {"ior": 1.5, "alpha": 0.5}}})", [](nlohmann::json& j) {
     nlohmann::json objs = nlohmann::json::array();
@@ -100,24 +62,24 @@ TEST(RoughDielectricRender, PolishedFsAndFrostedFdGlassInQuasiSpecular) {
   Scene scene = glass_box(R"({"gold": {"dielectric": {"ior": 1.5, "alpha": 0.05}},
                               "red_plastic": {"dielectric": {"ior": 1.5, "alpha": 0.3}}})",
                           [](nlohmann::json&) {});
-  ASSERT_EQ(material(scene, "gold").mf_kind, MF_DIELECTRIC);
-  ASSERT_EQ(material(scene, "gold").qs_mask, QS_LOBE);  // Fs
-  ASSERT_EQ(material(scene, "red_plastic").mf_kind, MF_DIELECTRIC);
-  ASSERT_EQ(material(scene, "red_plastic").qs_mask, 0);  // Fd
+  ASSERT_EQ(material_named(scene, "gold").mf_kind, MF_DIELECTRIC);
+  ASSERT_EQ(material_named(scene, "gold").qs_mask, QS_LOBE);  // Fs
+  ASSERT_EQ(material_named(scene, "red_plastic").mf_kind, MF_DIELECTRIC);
+  ASSERT_EQ(material_named(scene, "red_plastic").qs_mask, 0);  // Fd
   EXPECT_TRUE(scene.features & FEAT_MICROFACET);
-  const PassSet ref = reference(scene);
-  expect_matches(render_passes(scene, photon_options(Method::QuasiSpecular, 1), 16, 64, 64, kReflected), ref,
-                 "rough glass blocks qs bdd 1");
+  const PassSet ref = material_reference(scene, 1101);
+  expect_material_render_matches(scene, material_photon_options(Method::QuasiSpecular, 1, 79), ref,
+                                 "rough glass blocks qs bdd 1");
 }
 
 TEST(RoughDielectricRender, FloorLitThroughFrostedSlabAndPane) {
   Scene scene = slab_and_pane();
-  ASSERT_EQ(material(scene, "frosted").qs_mask, 0);  // Fd
-  const PassSet ref = reference(scene);
-  expect_matches(render_passes(scene, photon_options(Method::Standard, 1), 16, 64, 64, kReflected), ref,
-                 "frosted slab and pane standard bdd 1");
-  expect_matches(render_passes(scene, photon_options(Method::QuasiSpecular, 2), 16, 64, 64, kReflected), ref,
-                 "frosted slab and pane qs bdd 2");
+  ASSERT_EQ(material_named(scene, "frosted").qs_mask, 0);  // Fd
+  const PassSet ref = material_reference(scene, 1101);
+  expect_material_render_matches(scene, material_photon_options(Method::Standard, 1, 79), ref,
+                                 "frosted slab and pane standard bdd 1");
+  expect_material_render_matches(scene, material_photon_options(Method::QuasiSpecular, 2, 79), ref,
+                                 "frosted slab and pane qs bdd 2");
 }
 
 }  // namespace quasar::test

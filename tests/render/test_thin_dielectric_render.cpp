@@ -44,52 +44,21 @@ Scene pane_box(const std::string& file) {
   return scene;
 }
 
-PassSet reference(const Scene& scene) {
-  RenderOptions pt;
-  pt.method = Method::PathTrace;
-  pt.seed = render_seed(1601);
-  pt.spp_per_pass = 64;
-  PassSet ref = render_passes(scene, pt, 16, 64, 64, kReflected);
-  expect_finite(ref);
-  return ref;
-}
-
-RenderOptions photon_options(Method m) {
-  RenderOptions o;
-  o.method = m;
-  o.bdd = 1;
-  o.photons = 200000;
-  o.seed = render_seed(1602);
-  o.spp_per_pass = 4;
-  o.radius = 0.0024;  // as test_microfacet_render.cpp
-  return o;
-}
-
-void expect_matches(const PassSet& got, const PassSet& ref, const std::string& what) {
-  expect_finite(got);
-  BlockComparison c = compare_blocks(got, ref, 8);
-  std::printf("%-40s relMSE %.2e (noise %.2e)  max|z| %.2f over %d blocks  mean ratio %.4f\n  largest:%s\n",
-              what.c_str(), c.rel_mse, c.noise_rel_mse, c.max_abs_z, c.blocks, c.mean_ratio, c.worst.c_str());
-  EXPECT_LT(c.max_abs_z, z_bound(c.blocks)) << what;
-  EXPECT_LT(c.rel_mse, 1.5 * c.noise_rel_mse + 3e-4) << what;
-  EXPECT_NEAR(c.mean_ratio, 1.0, 0.02) << what;
-}
-
 }  // namespace
 
 TEST(ThinDielectricRender, PaneInTheBoxStandard) {
   Scene scene = pane_box("cornell_box.json");
-  const PassSet ref = reference(scene);
-  expect_matches(render_passes(scene, photon_options(Method::Standard), 16, 64, 64, kReflected), ref,
-                 "thin pane, box, standard bdd 1");
+  const PassSet ref = material_reference(scene, 1601);
+  expect_material_render_matches(scene, material_photon_options(Method::Standard, 1, 1602), ref,
+                                 "thin pane, box, standard bdd 1");
 }
 
 TEST(ThinDielectricRender, PaneWithPolishedGoldQuasiSpecular) {
   Scene scene = pane_box("cornell_microfacet.json");
   EXPECT_TRUE(scene.features & FEAT_QS);  // the gold's lobe is Fs
-  const PassSet ref = reference(scene);
-  expect_matches(render_passes(scene, photon_options(Method::QuasiSpecular), 16, 64, 64, kReflected), ref,
-                 "thin pane, polished gold, qs bdd 1");
+  const PassSet ref = material_reference(scene, 1601);
+  expect_material_render_matches(scene, material_photon_options(Method::QuasiSpecular, 1, 1602), ref,
+                                 "thin pane, polished gold, qs bdd 1");
 }
 
 }  // namespace quasar::test
