@@ -38,6 +38,25 @@ inline double wrap_phi(double phi) { return phi < 0.0 ? phi + 2.0 * kPi : phi; }
 
 inline Rng test_rng(unsigned stream) { return rng_make(chi2::seed(20240611u), stream, 0u, RNG_DOMAIN_TEST); }
 
+// A Bsdf with every field set: Lambert kd, Phong lobe (ks, n), mirror km or a
+// dielectric by spec_kind (index ior), no microfacet part.
+inline Bsdf make_bsdf(vec3 kd, vec3 ks, float n, vec3 km = v3s(0.0f), int spec_kind = SPEC_NONE, float ior = 1.5f) {
+  Bsdf b;
+  b.kd = kd;
+  b.ks = ks;
+  b.n = n;
+  b.km = km;
+  b.spec_kind = spec_kind;
+  b.ior = ior;
+  b.mf_kind = MF_NONE;
+  b.ax = b.ay = 1.0f;
+  b.eta = b.k = v3s(0.0f);
+  b.fdr = b.dsel = 0.0f;
+  b.nonlinear = 0;
+  b.table = nullptr;
+  return b;
+}
+
 // Chi-square on the hemisphere chart (cos theta, phi) of the shading frame:
 // the horizon is a cell boundary, so the cut of a wide lobe at the surface
 // does not fall inside a cell. dOmega = dcos dphi: the pdf needs no Jacobian.

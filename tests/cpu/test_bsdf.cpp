@@ -23,6 +23,7 @@ using bsdf_chi2::chi2_surface;
 using bsdf_chi2::dir_theta_phi;
 using bsdf_chi2::kPi;
 using bsdf_chi2::test_rng;
+using bsdf_chi2::make_bsdf;
 
 // The Phong lobe's chart around the mirror direction: s_max = 8 / (n+1)
 // (lobe mass outside it: e^-8).
@@ -31,22 +32,6 @@ chi2::Result chi2_lobe(const Bsdf& b, vec3 wo, int parts, unsigned stream, const
 }
 constexpr float kOneMinusUlp = 1.0f - 1.0f / 16777216.0f;  // largest rng_u01
 
-Bsdf make_bsdf(vec3 kd, vec3 ks, float n, vec3 km = v3s(0.0f), int spec_kind = SPEC_NONE, float ior = 1.5f) {
-  Bsdf b;
-  b.kd = kd;
-  b.ks = ks;
-  b.n = n;
-  b.km = km;
-  b.spec_kind = spec_kind;
-  b.ior = ior;
-  b.mf_kind = MF_NONE;
-  b.ax = b.ay = 1.0f;
-  b.eta = b.k = v3s(0.0f);
-  b.fdr = b.dsel = 0.0f;
-  b.nonlinear = 0;
-  b.table = nullptr;
-  return b;
-}
 
 void expect_pass(const chi2::Result& r) {
   EXPECT_TRUE(r.error.empty()) << r.error;

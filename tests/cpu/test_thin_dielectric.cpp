@@ -24,18 +24,7 @@ using bsdf_chi2::kPi;
 using bsdf_chi2::test_rng;
 
 Bsdf thin_bsdf(float ior) {
-  Bsdf b;
-  b.kd = b.ks = b.km = v3s(0.0f);
-  b.n = 1.0f;
-  b.spec_kind = SPEC_THIN_DIELECTRIC;
-  b.ior = ior;
-  b.mf_kind = MF_NONE;
-  b.ax = b.ay = 1.0f;
-  b.eta = b.k = v3s(0.0f);
-  b.fdr = b.dsel = 0.0f;
-  b.nonlinear = 0;
-  b.table = nullptr;
-  return b;
+  return bsdf_chi2::make_bsdf(v3s(0.0f), v3s(0.0f), 1.0f, v3s(0.0f), SPEC_THIN_DIELECTRIC, ior);
 }
 
 // Transmittance of one face for unpolarised light from the amplitude
