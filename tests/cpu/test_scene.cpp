@@ -333,8 +333,27 @@ TEST(SceneMaterials, RoughDielectric) {
   EXPECT_FALSE(plain.features & FEAT_MICROFACET);  // the smooth dielectric needs no microfacet code
 }
 
+// A material "c" that must be refused: the JSON pointer the error names and a
+// phrase of its message ("" when any message will do).
+struct BadMaterial { const char* mat; const char* where; const char* says; };
+
+template <size_t N>
+void expect_material_errors(const BadMaterial (&cases)[N]) {
+  for (const BadMaterial& b : cases) {
+    const std::string text =
+        scene_text(std::string(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}, "c": )") + b.mat + "}", std::string("[") + kLight + "]");
+    try {
+      load_text(text);
+      ADD_FAILURE() << b.mat << " loaded";
+    } catch (const SceneError& e) {
+      EXPECT_EQ(e.json_path(), b.where) << b.mat << ": " << e.what();
+      EXPECT_NE(std::string(e.what()).find(b.says), std::string::npos) << e.what();
+    }
+  }
+}
+
 TEST(SceneMaterials, RoughDielectricErrorsNameThePlace) {
-  struct Bad { const char* mat; const char* where; const char* says; };
+  using Bad = BadMaterial;
   const Bad cases[] = {
       {R"({"dielectric": {"ior": 1.5, "alpha": 0.1}, "diffuse": [0.5, 0.5, 0.5]})", "/materials/c/dielectric", "on its own"},
       {R"({"dielectric": {"ior": 1.5, "alpha": 0.1, "alpha_u": 0.1}})", "/materials/c/dielectric/alpha", "not both"},
@@ -346,17 +365,7 @@ TEST(SceneMaterials, RoughDielectricErrorsNameThePlace) {
       {R"({"dielectric": {"ior": 1.5, "roughness": 0.1}})", "/materials/c/dielectric/roughness", "roughness"},
       {R"({"dielectric": {"ior": 1.00000001, "alpha": 0.1}})", "/materials/c/dielectric/ior", "exceed 1"},
   };
-  for (const Bad& b : cases) {
-    const std::string text =
-        scene_text(std::string(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}, "c": )") + b.mat + "}", std::string("[") + kLight + "]");
-    try {
-      load_text(text);
-      ADD_FAILURE() << b.mat << " loaded";
-    } catch (const SceneError& e) {
-      EXPECT_EQ(e.json_path(), b.where) << b.mat << ": " << e.what();
-      EXPECT_NE(std::string(e.what()).find(b.says), std::string::npos) << e.what();
-    }
-  }
+  expect_material_errors(cases);
 }
 
 // ggx_half_angle_deg against a bisection of D(theta / 2) = D(0) / 2 in double.
@@ -414,7 +423,7 @@ TEST(SceneMaterials, Plastic) {
 }
 
 TEST(SceneMaterials, PlasticErrorsNameThePlace) {
-  struct Bad { const char* mat; const char* where; const char* says; };
+  using Bad = BadMaterial;
   const Bad cases[] = {
       {R"({"plastic": {}, "diffuse": [0.5, 0.5, 0.5]})", "/materials/c/plastic", "on its own"},
       {R"({"plastic": {"alpha_u": 0.1, "alpha_v": 0.2}})", "/materials/c/plastic/alpha_u", "alpha_u"},
@@ -424,21 +433,11 @@ TEST(SceneMaterials, PlasticErrorsNameThePlace) {
       {R"({"plastic": {"alpha": 0.2}, "split": {"diffuse": "Fs"}})", "/materials/c/split/diffuse", "diffuse"},
       {R"({"plastic": {}, "conductor": {"f0": [1, 1, 1]}})", "/materials/c/conductor", "on its own"},
   };
-  for (const Bad& b : cases) {
-    const std::string text =
-        scene_text(std::string(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}, "c": )") + b.mat + "}", std::string("[") + kLight + "]");
-    try {
-      load_text(text);
-      ADD_FAILURE() << b.mat << " loaded";
-    } catch (const SceneError& e) {
-      EXPECT_EQ(e.json_path(), b.where) << b.mat << ": " << e.what();
-      EXPECT_NE(std::string(e.what()).find(b.says), std::string::npos) << e.what();
-    }
-  }
+  expect_material_errors(cases);
 }
 
 TEST(SceneMaterials, ConductorErrorsNameThePlace) {
-  struct Bad { const char* mat; const char* where; const char* says; };
+  using Bad = BadMaterial;
   const Bad cases[] = {
       {R"({"conductor": {"f0": [1, 1, 1]}, "diffuse": [0.5, 0.5, 0.5]})", "/materials/c/conductor", "on its own"},
       {R"({"conductor": {"f0": [1, 1, 1], "eta": [1, 1, 1], "k": [1, 1, 1]}})", "/materials/c/conductor", "either"},
@@ -452,17 +451,7 @@ TEST(SceneMaterials, ConductorErrorsNameThePlace) {
       {R"({"conductor": {"f0": [1, 1, 1], "alpha": 0.1}, "split": {"lobe": "Fs"}})", "/materials/c/split/lobe", "lobe"},
       {R"({"conductor": {"f0": [1, 1, 1], "roughness": 0.1}})", "/materials/c/conductor/roughness", "roughness"},
   };
-  for (const Bad& b : cases) {
-    const std::string text =
-        scene_text(std::string(R"({"m": {"diffuse": [0.5, 0.5, 0.5]}, "c": )") + b.mat + "}", std::string("[") + kLight + "]");
-    try {
-      load_text(text);
-      ADD_FAILURE() << b.mat << " loaded";
-    } catch (const SceneError& e) {
-      EXPECT_EQ(e.json_path(), b.where) << b.mat << ": " << e.what();
-      EXPECT_NE(std::string(e.what()).find(b.says), std::string::npos) << e.what();
-    }
-  }
+  expect_material_errors(cases);
 }
 
 TEST(SceneMaterials, ImageTextureIsDecodedFromSrgb) {
