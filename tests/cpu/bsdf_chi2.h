@@ -119,4 +119,28 @@ inline chi2::Result chi2_around_mirror(const Bsdf& b, vec3 wo, int parts, double
   return grid.run(pdf, 8, name);
 }
 
+// Helmholtz reciprocity f(wo, wi) = f(wi, wo) of the non-specular parts over
+// 20 000 pairs, half of them with wi sampled from the lobe (with the part
+// choice u0 = lobe_u0) so that narrow lobes are exercised where f is large:
+// each channel within rel_tol of its value. Returns how many pairs had f > 0.
+inline int check_reciprocity(const Bsdf& b, Rng* rng, float lobe_u0, float rel_tol) {
+  int nonzero = 0;
+  for (int i = 0; i < 20000; ++i) {
+    vec3 wo = sample_cosine_hemisphere(rng_u01(rng), rng_u01(rng));
+    vec3 wi;
+    BsdfSample s;
+    if (i % 2 && bsdf_sample(&b, wo, lobe_u0, rng_u01(rng), rng_u01(rng), PART_LOBE, &s))
+      wi = s.wi;
+    else
+      wi = sample_uniform_sphere(rng_u01(rng), rng_u01(rng));
+    vec3 f1 = bsdf_eval(&b, wo, wi, PART_NONSPEC), f2 = bsdf_eval(&b, wi, wo, PART_NONSPEC);
+    nonzero += vmaxc(f1) > 0.0f;
+    EXPECT_NEAR(f1.x, f2.x, rel_tol * f1.x);
+    EXPECT_NEAR(f1.y, f2.y, rel_tol * f1.y);
+    EXPECT_NEAR(f1.z, f2.z, rel_tol * f1.z);
+    if (::testing::Test::HasFailure()) break;
+  }
+  return nonzero;
+}
+
 }  // namespace bsdf_chi2

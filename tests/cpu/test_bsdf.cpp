@@ -24,6 +24,7 @@ using bsdf_chi2::dir_theta_phi;
 using bsdf_chi2::kPi;
 using bsdf_chi2::test_rng;
 using bsdf_chi2::make_bsdf;
+using bsdf_chi2::check_reciprocity;
 
 // The Phong lobe's chart around the mirror direction: s_max = 8 / (n+1)
 // (lobe mass outside it: e^-8).
@@ -132,22 +133,7 @@ TEST(Bsdf, Reciprocity) {
   Rng rng = test_rng(41);
   for (float n : ns) {
     Bsdf b = make_bsdf(v3(0.4f, 0.3f, 0.2f), v3(0.1f, 0.5f, 0.2f), n);
-    int nonzero = 0;
-    for (int i = 0; i < 20000; ++i) {
-      vec3 wo = sample_cosine_hemisphere(rng_u01(&rng), rng_u01(&rng));
-      vec3 wi;
-      BsdfSample s;
-      // Half the pairs from the lobe itself, so narrow lobes are exercised where f is large.
-      if (i % 2 && bsdf_sample(&b, wo, 0.99f, rng_u01(&rng), rng_u01(&rng), PART_LOBE, &s))
-        wi = s.wi;
-      else
-        wi = sample_uniform_sphere(rng_u01(&rng), rng_u01(&rng));
-      vec3 f1 = bsdf_eval(&b, wo, wi, PART_NONSPEC), f2 = bsdf_eval(&b, wi, wo, PART_NONSPEC);
-      nonzero += f1.y > 0.0f;
-      ASSERT_NEAR(f1.x, f2.x, 1e-6f * f1.x);
-      ASSERT_NEAR(f1.y, f2.y, 1e-6f * f1.y);
-      ASSERT_NEAR(f1.z, f2.z, 1e-6f * f1.z);
-    }
+    const int nonzero = check_reciprocity(b, &rng, 0.99f, 1e-6f);
     EXPECT_GT(nonzero, 5000);
   }
 }

@@ -28,6 +28,7 @@ using bsdf_chi2::chi2_surface;
 using bsdf_chi2::dir_theta_phi;
 using bsdf_chi2::kPi;
 using bsdf_chi2::test_rng;
+using bsdf_chi2::check_reciprocity;
 
 constexpr float kOneMinusUlp = 1.0f - 1.0f / 16777216.0f;  // largest rng_u01
 
@@ -190,22 +191,8 @@ TEST(Microfacet, Reciprocity) {
   Rng rng = test_rng(121);
   for (float a : {1e-3f, 0.1f, 1.0f}) {
     Bsdf b = conductor(a, 0.5f * a + 0.01f, v3(0.9f, 0.6f, 0.3f), MF_CONDUCTOR, kGoldEta, kGoldK);
-    int nonzero = 0;
-    for (int i = 0; i < 20000; ++i) {
-      vec3 wo = sample_cosine_hemisphere(rng_u01(&rng), rng_u01(&rng));
-      vec3 wi;
-      BsdfSample s;
-      if (i % 2 && bsdf_sample(&b, wo, 0.1f, rng_u01(&rng), rng_u01(&rng), PART_LOBE, &s))
-        wi = s.wi;
-      else
-        wi = sample_uniform_sphere(rng_u01(&rng), rng_u01(&rng));
-      vec3 f1 = bsdf_eval(&b, wo, wi, PART_NONSPEC), f2 = bsdf_eval(&b, wi, wo, PART_NONSPEC);
-      nonzero += f1.x > 0.0f;
-      // F(wo.m) and F(wi.m) differ only by the rounding of the two dot products.
-      ASSERT_NEAR(f1.x, f2.x, 1e-5f * f1.x);
-      ASSERT_NEAR(f1.y, f2.y, 1e-5f * f1.y);
-      ASSERT_NEAR(f1.z, f2.z, 1e-5f * f1.z);
-    }
+    // F(wo.m) and F(wi.m) differ only by the rounding of the two dot products.
+    const int nonzero = check_reciprocity(b, &rng, 0.1f, 1e-5f);
     EXPECT_GT(nonzero, 5000);
   }
 }
