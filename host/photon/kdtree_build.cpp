@@ -266,9 +266,13 @@ long long KdTreeBuilder::bytes_per_photon() {
 long long KdTreeBuilder::scratch_bytes() const { return s_->capacity * bytes_per_photon(); }
 
 void KdTreeBuilder::build(const std::vector<Photon>& photons, std::vector<Photon>& tree) {
-  check_input(photons);
-  const long long n = (long long)photons.size();
-  tree.resize((size_t)n);
+  tree.resize(photons.size());
+  build(photons.data(), nullptr, (long long)photons.size(), tree.data(), -1);
+}
+
+void KdTreeBuilder::build(const Photon* photons, const uint32_t* order, long long n, Photon* out, int tag_mask) {
+  if (n > INT_MAX) throw std::invalid_argument("build_photon_kdtree: more than INT_MAX photons");
+  auto at = [&](long long i) -> const Photon& { return photons[order ? order[i] : (uint32_t)i]; };
   if (n == 0) return;
   auto blocks = [n](auto&& f) {
     tbb::parallel_for(tbb::blocked_range<long long>(0, n, kBlock), [&](const tbb::blocked_range<long long>& r) {
@@ -289,14 +293,21 @@ void KdTreeBuilder::build(const std::vector<Photon>& photons, std::vector<Photon
   SortKey* input = b.buf[1][0];
   blocks([&](long long i) {
     SortKey& e = input[i];
-    for (int a = 0; a < 3; ++a) e.k[a] = order_key(photons[(size_t)i].pos[a]);
+    const Photon& p = at(i);
+    for (int a = 0; a < 3; ++a) {
+      // A NaN has no place in the radix keys' order (as check_input, here in the pass that makes them).
+      if (!std::isfinite(p.pos[a]))
+        throw std::invalid_argument("build_photon_kdtree: photon " + std::to_string(i) + " has a non-finite position");
+      e.k[a] = order_key(p.pos[a]);
+    }
     e.idx = (uint32_t)i;
   });
   for (int a = 2; a >= 0; --a) radix_sort(input, b.buf[0][a], b.buf[1][a], n, a);
   presorted(b, n, 0, 0, 0, 0, 0u);
   blocks([&](long long i) {
-    Photon& p = tree[(size_t)i];
-    p = photons[b.node_photon[i]];
+    Photon& p = out[i];
+    p = at(b.node_photon[i]);
+    p.tag &= tag_mask;
     p.flags = b.node_axis[i];
   });
 }

@@ -45,8 +45,8 @@ void PhotonMap::check_memory(long long capacity) const {
   }
   const bool cpu = (d.type & CL_DEVICE_TYPE_CPU) != 0;
   const long long per_photon = 2 * (long long)sizeof(Photon) + KdTreeBuilder::bytes_per_photon() +
-                               (cpu ? (long long)sizeof(Photon) : 0);
-  const double host = (double)capacity * (double)per_photon;
+                               CanonicalOrder::kBytesPerPhoton + (cpu ? (long long)sizeof(Photon) : 0);
+  const double host = (double)capacity * (double)per_photon + (double)opt_.photons * CanonicalOrder::kBytesPerPath;
   const double phys = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGE_SIZE);
   if (phys > 0 && host > phys) {
     char m[400];
@@ -142,21 +142,31 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
   if (!prims_.empty()) q.enqueueReadBuffer(prims_buf_, CL_TRUE, 0, prims_.size() * sizeof(cl_int), prims_.data());
   c.readback_s = seconds_since(t);
   if (deposited) deposited(photons_, prims_);
-  canonical_photon_order(photons_);
+  // The records stay where the kernel put them; the build reads them in
+  // canonical order (photon_order.h), which it also clears.
+  order_.compute(photons_, n);
   c.order_s = seconds_since(t);
   // The faster layout for this BDD (bench/bench_tags, docs/method-notes.md):
   // at BDD 0 every camera vertex needs all components, and one tree holding
   // every tag is walked once (tag_start[0] = -1); at BDD >= 1 the vertices
-  // before BDD need E0 and Eqc only, and one tree per component wins.
+  // before BDD need E0 and Eqc only, and one tree per component wins: photons
+  // grouped by tag (canonical order kept within each group), each group its
+  // own left-balanced tree (RenderParams.tag_start).
+  const long long stored = (long long)photons_.size();
+  tree_.resize((size_t)stored);
   if (opt_.bdd == 0) {
-    builder_.build(photons_, tree_);
-    photons_.swap(tree_);
+    builder_.build(photons_.data(), order_.order(), stored, tree_.data(), PHOTON_TAG_MASK);
     tag_start_[0] = -1;
     tag_start_[1] = tag_start_[2] = 0;
-    tag_start_[3] = (int)photons_.size();
+    tag_start_[3] = (int)stored;
   } else {
-    per_component_trees();
+    order_.group_by_tag(photons_);
+    for (int t = 0; t < 4; ++t) tag_start_[t] = order_.tag_start(t);
+    for (int t = 0; t < 3; ++t)
+      builder_.build(photons_.data(), order_.order() + tag_start_[t], tag_start_[t + 1] - tag_start_[t],
+                     tree_.data() + tag_start_[t], PHOTON_TAG_MASK);
   }
+  photons_.swap(tree_);
   c.build_s = seconds_since(t);
   if (!photons_.empty()) q.enqueueWriteBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
   c.upload_s = seconds_since(t);
@@ -164,21 +174,6 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
   c.emitted = n;
   c.stored = (long long)photons_.size();
   return c;
-}
-
-// Photons grouped by tag (canonical order kept within each group), each
-// group its own left-balanced tree (RenderParams.tag_start).
-void PhotonMap::per_component_trees() {
-  std::stable_sort(photons_.begin(), photons_.end(), [](const Photon& a, const Photon& b) { return a.tag < b.tag; });
-  tag_start_[0] = 0;
-  for (int t = 0; t < 3; ++t) {
-    long long end = tag_start_[t];
-    while (end < (long long)photons_.size() && photons_[end].tag == t) ++end;
-    tag_start_[t + 1] = (int)end;
-    std::vector<Photon> component(photons_.begin() + tag_start_[t], photons_.begin() + end);
-    builder_.build(component, tree_);
-    std::copy(tree_.begin(), tree_.end(), photons_.begin() + tag_start_[t]);
-  }
 }
 
 }  // namespace quasar

@@ -12,6 +12,7 @@
 #include "cl/runtime.h"
 #include "device/device_scene.h"
 #include "photon/kdtree_build.h"
+#include "photon/photon_order.h"
 #include "kernels/shared/types.h"
 
 namespace quasar {
@@ -67,7 +68,6 @@ class PhotonMap {
   long long build_scratch_bytes() const { return builder_.scratch_bytes() + (long long)(tree_.capacity() * sizeof(Photon)); }
 
  private:
-  void per_component_trees();
   void allocate(long long capacity);
   void check_memory(long long capacity) const;
 
@@ -84,6 +84,7 @@ class PhotonMap {
   std::vector<Photon> photons_;     // the last pass's, in tree order
   std::vector<Photon> tree_;        // the build's output, swapped with photons_ (storage kept)
   KdTreeBuilder builder_;
+  CanonicalOrder order_;            // of the records read back (photon_order.h)
   long long emitted_ = 0;           // by the last pass
   int tag_start_[4] = {0, 0, 0, 0};  // per-component trees in photons_ (RenderParams.tag_start)
 };
