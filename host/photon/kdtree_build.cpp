@@ -9,10 +9,13 @@
 #include <climits>
 #include <cmath>
 #include <cstdint>
+#include <cstdlib>
 #include <cstring>
 #include <memory>
 #include <stdexcept>
 #include <string>
+
+#include <sys/mman.h>
 
 namespace quasar {
 namespace {
@@ -236,10 +239,27 @@ long long kdtree_left_size(long long n) {
   return (full - 1) / 2 + std::min(last, half);
 }
 
+// Scratch of `bytes` in 2 MiB pages where the kernel grants them
+// (transparent huge pages in "madvise" mode, as on Debian): the radix sort's
+// scatter writes to 2048 places at once, and the partitions stream six
+// arrays, which with 4 KiB pages miss the TLB. Not value-initialised: every
+// element is written before it is read.
+struct FreeDeleter {
+  void operator()(void* p) const { std::free(p); }
+};
+template <class T>
+std::unique_ptr<T[], FreeDeleter> huge_alloc(long long count) {
+  constexpr size_t kHuge = 2u << 20;
+  const size_t bytes = ((size_t)count * sizeof(T) + kHuge - 1) / kHuge * kHuge;
+  void* p = std::aligned_alloc(kHuge, bytes);
+  if (!p) throw std::bad_alloc();
+  madvise(p, bytes, MADV_HUGEPAGE);  // advice: without it the build is the same, slower
+  return std::unique_ptr<T[], FreeDeleter>(static_cast<T*>(p));
+}
+
 struct KdTreeBuilder::Scratch {
   long long capacity = 0;
-  // Not value-initialised: every element is written before it is read.
-  std::unique_ptr<SortKey[]> keys[2];
+  std::unique_ptr<SortKey[], FreeDeleter> keys[2];
   std::unique_ptr<uint32_t[]> node_photon;
   std::unique_ptr<uint8_t[]> node_axis;
 
@@ -249,7 +269,7 @@ struct KdTreeBuilder::Scratch {
     node_photon.reset();
     node_axis.reset();
     capacity = 0;
-    for (auto& k : keys) k.reset(new SortKey[3 * n]);
+    for (auto& k : keys) k = huge_alloc<SortKey>(3 * n);
     node_photon.reset(new uint32_t[n]);
     node_axis.reset(new uint8_t[n]);
     capacity = n;
@@ -304,7 +324,10 @@ void KdTreeBuilder::build(const Photon* photons, const uint32_t* order, long lon
   });
   for (int a = 2; a >= 0; --a) radix_sort(input, b.buf[0][a], b.buf[1][a], n, a);
   presorted(b, n, 0, 0, 0, 0, 0u);
+  // A gather from all over the input: prefetched some nodes ahead.
+  constexpr long long kAhead = 16;
   blocks([&](long long i) {
+    if (i + kAhead < n) __builtin_prefetch(&at(b.node_photon[i + kAhead]));
     Photon& p = out[i];
     p = at(b.node_photon[i]);
     p.tag &= tag_mask;
