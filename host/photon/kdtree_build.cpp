@@ -287,12 +287,12 @@ long long KdTreeBuilder::scratch_bytes() const { return s_->capacity * bytes_per
 
 void KdTreeBuilder::build(const std::vector<Photon>& photons, std::vector<Photon>& tree) {
   tree.resize(photons.size());
-  build(photons.data(), nullptr, (long long)photons.size(), tree.data(), -1);
+  build(photons.data(), (long long)photons.size(), tree.data(), -1);
 }
 
-void KdTreeBuilder::build(const Photon* photons, const uint32_t* order, long long n, Photon* out, int tag_mask) {
+void KdTreeBuilder::build(const Photon* photons, long long n, Photon* out, int tag_mask) {
   if (n > INT_MAX) throw std::invalid_argument("build_photon_kdtree: more than INT_MAX photons");
-  auto at = [&](long long i) -> const Photon& { return photons[order ? order[i] : (uint32_t)i]; };
+  auto at = [&](long long i) -> const Photon& { return photons[i]; };
   if (n == 0) return;
   auto blocks = [n](auto&& f) {
     tbb::parallel_for(tbb::blocked_range<long long>(0, n, kBlock), [&](const tbb::blocked_range<long long>& r) {

@@ -40,12 +40,10 @@ class KdTreeBuilder {
   ~KdTreeBuilder();
   // `tree` becomes the tree of `photons` (resized; its storage reused).
   void build(const std::vector<Photon>& photons, std::vector<Photon>& tree);
-  // out[0, n) becomes the tree of the n photons photons[order[0]],
-  // photons[order[1]], ... (that array is the build's input: ties go by
-  // position in it), each tag ANDed with `tag_mask`. So a photon map builds
-  // from the kernel's records through their canonical order
-  // (photon_order.h) without moving them first.
-  void build(const Photon* photons, const uint32_t* order, long long n, Photon* out, int tag_mask);
+  // out[0, n) becomes the tree of photons[0, n), each tag ANDed with
+  // `tag_mask` (a photon map's records in canonical order still carry their
+  // event numbers there, photon_order.h).
+  void build(const Photon* photons, long long n, Photon* out, int tag_mask);
   // Scratch held now, and per photon of capacity (about 100 bytes).
   long long scratch_bytes() const;
   static long long bytes_per_photon();

@@ -142,10 +142,9 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
   if (!prims_.empty()) q.enqueueReadBuffer(prims_buf_, CL_TRUE, 0, prims_.size() * sizeof(cl_int), prims_.data());
   c.readback_s = seconds_since(t);
   if (deposited) deposited(photons_, prims_);
-  // The records stay where the kernel put them; the build reads them in
-  // canonical order (photon_order.h), which it also clears.
+  // The records into canonical order (photon_order.h), their ordering fields
+  // cleared by the build.
   order_.compute(photons_, n);
-  c.order_s = seconds_since(t);
   // The faster layout for this BDD (bench/bench_tags, docs/method-notes.md):
   // at BDD 0 every camera vertex needs all components, and one tree holding
   // every tag is walked once (tag_start[0] = -1); at BDD >= 1 the vertices
@@ -153,20 +152,24 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
   // grouped by tag (canonical order kept within each group), each group its
   // own left-balanced tree (RenderParams.tag_start).
   const long long stored = (long long)photons_.size();
-  tree_.resize((size_t)stored);
   if (opt_.bdd == 0) {
-    builder_.build(photons_.data(), order_.order(), stored, tree_.data(), PHOTON_TAG_MASK);
     tag_start_[0] = -1;
     tag_start_[1] = tag_start_[2] = 0;
     tag_start_[3] = (int)stored;
   } else {
     order_.group_by_tag(photons_);
     for (int t = 0; t < 4; ++t) tag_start_[t] = order_.tag_start(t);
-    for (int t = 0; t < 3; ++t)
-      builder_.build(photons_.data(), order_.order() + tag_start_[t], tag_start_[t + 1] - tag_start_[t],
-                     tree_.data() + tag_start_[t], PHOTON_TAG_MASK);
   }
-  photons_.swap(tree_);
+  order_.gather(photons_, tree_);
+  c.order_s = seconds_since(t);
+  photons_.resize((size_t)stored);
+  if (opt_.bdd == 0) {
+    builder_.build(tree_.data(), stored, photons_.data(), PHOTON_TAG_MASK);
+  } else {
+    for (int t = 0; t < 3; ++t)
+      builder_.build(tree_.data() + tag_start_[t], tag_start_[t + 1] - tag_start_[t], photons_.data() + tag_start_[t],
+                     PHOTON_TAG_MASK);
+  }
   c.build_s = seconds_since(t);
   if (!photons_.empty()) q.enqueueWriteBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
   c.upload_s = seconds_since(t);

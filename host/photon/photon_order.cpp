@@ -80,6 +80,17 @@ void CanonicalOrder::compute(const std::vector<Photon>& photons, long long paths
   });
 }
 
+void CanonicalOrder::gather(const std::vector<Photon>& photons, std::vector<Photon>& out) const {
+  const long long n = (long long)order_.size();
+  out.resize((size_t)n);
+  constexpr long long kAhead = 16;
+  const uint32_t* order = order_.data();
+  blocks(n, [&](long long r) {
+    if (r + kAhead < n) __builtin_prefetch(&photons[order[r + kAhead]]);
+    out[(size_t)r] = photons[order[r]];
+  });
+}
+
 void CanonicalOrder::group_by_tag(const std::vector<Photon>& photons) {
   const long long n = (long long)order_.size();
   long long count[3] = {0, 0, 0};

@@ -16,9 +16,10 @@ namespace quasar {
 // definition, kept as the reference of CanonicalOrder's tests.
 void canonical_photon_order(std::vector<Photon>& photons);
 
-// The same order as a permutation, without moving a photon: order()[r] is the
-// index in `photons` of the r-th photon of the canonical order, which the
-// kd-tree build reads through (KdTreeBuilder::build). A counting sort on the
+// The same order as a permutation: order()[r] is the index in `photons` of
+// the r-th photon of the canonical order; gather() moves the records there in
+// one pass (the order is nearly the kernel's, so the reads are nearly
+// sequential). A counting sort on the
 // path index (paths = the pass's emitted photons, every flags < paths), then
 // each path's few deposits by event number: O(photons + paths) in 4-byte
 // moves, where canonical_photon_order sorts 48-byte records by comparison.
@@ -31,6 +32,8 @@ class CanonicalOrder {
   ~CanonicalOrder();
   void compute(const std::vector<Photon>& photons, long long paths);
   const uint32_t* order() const { return order_.data(); }
+  // out[r] = photons[order()[r]] (out resized; its storage reused).
+  void gather(const std::vector<Photon>& photons, std::vector<Photon>& out) const;
   // Of the last compute: photons of tag t are order()[tag_start(t), tag_start(t + 1)),
   // canonical order kept within each (group_by_tag).
   void group_by_tag(const std::vector<Photon>& photons);

@@ -2,8 +2,8 @@
 // permutation equals the definition (canonical_photon_order, a sort of the
 // records) for records in any deposit order, a path's deposits by event
 // number whatever order they arrived in; group_by_tag keeps that order within
-// each tag; the kd-tree built through the permutation is node for node the
-// tree of the sorted records. Seeds are fixed.
+// each tag; the kd-tree built from the gathered records is node for node
+// the tree of the sorted records. Seeds are fixed.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -49,9 +49,13 @@ TEST(CanonicalOrder, PermutationMatchesTheSortedRecords) {
     std::vector<Photon> want = ph;
     canonical_photon_order(want);
     order.compute(ph, paths);
+    std::vector<Photon> got;
+    order.gather(ph, got);
+    ASSERT_EQ(got.size(), ph.size());
     long long differ = 0;
     for (size_t r = 0; r < ph.size(); ++r) {
-      Photon p = ph[order.order()[r]];
+      Photon p = got[r];
+      EXPECT_EQ(std::memcmp(&p, &ph[order.order()[r]], sizeof(Photon)), 0) << "gather, record " << r;
       p.tag &= PHOTON_TAG_MASK;
       p.flags = 0;
       differ += std::memcmp(&p, &want[r], sizeof(Photon)) != 0;
@@ -60,7 +64,7 @@ TEST(CanonicalOrder, PermutationMatchesTheSortedRecords) {
   }
 }
 
-TEST(CanonicalOrder, TreeThroughThePermutationIsTheTreeOfTheSortedRecords) {
+TEST(CanonicalOrder, TreeOfTheGatheredRecordsIsTheTreeOfTheSortedRecords) {
   const int paths = 60000;
   const std::vector<Photon> ph = deposits(paths, 5u);
   CanonicalOrder order;
@@ -71,13 +75,15 @@ TEST(CanonicalOrder, TreeThroughThePermutationIsTheTreeOfTheSortedRecords) {
     // per tag after a stable grouping.
     std::vector<Photon> sorted = ph;
     canonical_photon_order(sorted);
-    std::vector<Photon> want((size_t)ph.size()), got((size_t)ph.size());
+    std::vector<Photon> want((size_t)ph.size()), got((size_t)ph.size()), gathered;
     if (bdd == 0) {
       builder.build(sorted, want);
-      builder.build(ph.data(), order.order(), (long long)ph.size(), got.data(), PHOTON_TAG_MASK);
+      order.gather(ph, gathered);
+      builder.build(gathered.data(), (long long)ph.size(), got.data(), PHOTON_TAG_MASK);
     } else {
       std::stable_sort(sorted.begin(), sorted.end(), [](const Photon& a, const Photon& b) { return a.tag < b.tag; });
       order.group_by_tag(ph);
+      order.gather(ph, gathered);
       for (int t = 0; t < 3; ++t) {
         std::vector<Photon> component, tree;
         for (const Photon& p : sorted)
@@ -85,8 +91,8 @@ TEST(CanonicalOrder, TreeThroughThePermutationIsTheTreeOfTheSortedRecords) {
         ASSERT_EQ((long long)component.size(), order.tag_start(t + 1) - order.tag_start(t)) << "tag " << t;
         builder.build(component, tree);
         std::copy(tree.begin(), tree.end(), want.begin() + order.tag_start(t));
-        builder.build(ph.data(), order.order() + order.tag_start(t), (long long)component.size(),
-                      got.data() + order.tag_start(t), PHOTON_TAG_MASK);
+        builder.build(gathered.data() + order.tag_start(t), (long long)component.size(), got.data() + order.tag_start(t),
+                      PHOTON_TAG_MASK);
       }
     }
     long long differ = 0;
