@@ -8,11 +8,21 @@
 //   reused         KdTreeBuilder kept across the repetitions, as a render's
 //                  photon map keeps it from pass to pass
 //
+// Then the canonical (path, event) order a photon pass puts the kernel's
+// records in before the build (host/photon/photon_order.h):
+//
+//   sort           canonical_photon_order: a comparison sort of the records
+//                  (the photon map's order step before)
+//   counting       CanonicalOrder: counting sort on the path index, then one
+//                  gather of the records (the photon map's order step now)
+//
 // Photons lie uniformly on the five walls of a unit Cornell box (as
-// bench_gather's). Each row gives the median and the range of the wall time
+// bench_gather's), three deposits a path, the records shuffled within
+// windows of 4096 as the photon kernel's atomic counter leaves them. Each row gives the median and the range of the wall time
 // and of the process CPU time (all threads) over the repetitions; every tree
 // is compared with the reference's, node for node (exit status 1 if one
-// differs). The machine may be shared: compare ratios of one run.
+// differs; the orders are compared likewise). The machine may be shared:
+// compare ratios of one run.
 //
 // Usage: bench_photons [--sizes 1e6,1e7] [--reps 5] [--threads N]
 #include <tbb/global_control.h>
@@ -29,6 +39,7 @@
 #include <vector>
 
 #include "photon/kdtree_build.h"
+#include "photon/photon_order.h"
 
 using namespace quasar;
 
@@ -74,6 +85,19 @@ std::vector<Photon> wall_photons(long long n) {
     p.tag = (int)(i % 3);
     p.power[0] = p.power[1] = p.power[2] = 1.0f;
   }
+  return ph;
+}
+
+// The same photons as the photon kernel writes them: path i / 3, event i % 3
+// above the tag, shuffled within windows of 4096 records.
+std::vector<Photon> as_deposited(std::vector<Photon> ph) {
+  std::mt19937 rng(777);
+  for (size_t i = 0; i < ph.size(); ++i) {
+    ph[i].flags = (int)(i / 3);
+    ph[i].tag |= (int)(i % 3) << PHOTON_EVENT_SHIFT;
+  }
+  for (size_t w = 0; w < ph.size(); w += 4096)
+    std::shuffle(ph.begin() + (long)w, ph.begin() + (long)std::min(ph.size(), w + 4096), rng);
   return ph;
 }
 
@@ -157,7 +181,35 @@ int main(int argc, char** argv) {
                 "photon)\n", n, median(ref.wall) / median(fresh.wall), median(ref.wall) / median(reused.wall),
                 builder.scratch_bytes() / 1048576.0, KdTreeBuilder::bytes_per_photon());
     std::fflush(stdout);
+    want.clear();
+    tree.clear();
+    const std::vector<Photon> deposited = as_deposited(input);
+    const long long paths = (n + 2) / 3;
+    Times sorted, counted;
+    CanonicalOrder order;
+    std::vector<Photon> gathered;
+    for (int r = 0; r < reps; ++r) {
+      std::vector<Photon> ph = deposited;
+      double w0 = wall_s(), c0 = cpu_s();
+      canonical_photon_order(ph);
+      sorted.add(wall_s() - w0, cpu_s() - c0);
+      w0 = wall_s();
+      c0 = cpu_s();
+      order.compute(deposited, paths);
+      order.gather(deposited, gathered);
+      counted.add(wall_s() - w0, cpu_s() - c0);
+      for (long long i = 0; i < n && same; ++i) {
+        Photon p = gathered[(size_t)i];
+        p.tag &= PHOTON_TAG_MASK;
+        p.flags = 0;
+        same = std::memcmp(&p, &ph[(size_t)i], sizeof(Photon)) == 0;
+      }
+    }
+    print_row(n, "sort", sorted);
+    print_row(n, "counting", counted);
+    std::printf("%10lld  canonical order speed-up (median wall): %.2fx\n", n, median(sorted.wall) / median(counted.wall));
+    std::fflush(stdout);
   }
-  std::printf("trees identical to the reference: %s\n", same ? "yes" : "NO");
+  std::printf("trees identical to the reference, orders to the sort's: %s\n", same ? "yes" : "NO");
   return same ? 0 : 1;
 }

@@ -66,39 +66,60 @@ struct SortKey {
 
 uint64_t order_of(const SortKey& e, int axis) { return (uint64_t)e.k[axis] << 32 | e.idx; }
 
-// Stable LSD radix sort of in[0, n) on k[axis] (3 digits of 11 bits), in
-// parallel over blocks: per-block histograms, one prefix sum in (digit,
-// block) order, each block scatters its keys in order. Reads `in` once, ends
-// in out; `tmp` is scratch of n.
-void radix_sort(const SortKey* in, SortKey* out, SortKey* tmp, long long n, int axis) {
+// Stable LSD radix sorts of in[0, n) on k[0], k[1] and k[2] (3 digits of 11
+// bits each), in parallel over blocks: per-block histograms, one prefix sum
+// in (digit, block) order, each block scatters its keys in order. The first
+// digit of all three axes is counted in one read of `in` and scattered in
+// another (to out[0..2]); the other two digits per axis go out -> tmp -> out.
+// tmp[a] may be `in` itself (it is no longer read then).
+void radix_sort3(const SortKey* in, SortKey* const out[3], SortKey* const tmp[3], long long n) {
   constexpr int kBits = 11, kDigits = 1 << kBits;
+  constexpr uint32_t kMask = kDigits - 1;
   const long long blocks = (n + kBlock - 1) / kBlock;
-  std::vector<uint32_t> offs((size_t)(blocks * kDigits));
-  // Passes: in -> out, out -> tmp, tmp -> out.
-  const SortKey* src = in;
-  SortKey* dst[3] = {out, tmp, out};
-  for (int pass = 0; pass < 3; ++pass) {
-    const int shift = pass * kBits;
-    const uint32_t mask = kDigits - 1;
-    std::fill(offs.begin(), offs.end(), 0u);
-    tbb::parallel_for((long long)0, blocks, [&](long long b) {
-      uint32_t* h = &offs[(size_t)(b * kDigits)];
-      for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i) ++h[(src[i].k[axis] >> shift) & mask];
-    });
+  std::vector<uint32_t> offs[3];
+  for (auto& o : offs) o.assign((size_t)(blocks * kDigits), 0u);
+  auto prefix = [&](std::vector<uint32_t>& o) {
     uint32_t sum = 0;
     for (int d = 0; d < kDigits; ++d)
       for (long long b = 0; b < blocks; ++b) {
-        uint32_t c = offs[(size_t)(b * kDigits + d)];
-        offs[(size_t)(b * kDigits + d)] = sum;
+        uint32_t c = o[(size_t)(b * kDigits + d)];
+        o[(size_t)(b * kDigits + d)] = sum;
         sum += c;
       }
-    SortKey* to = dst[pass];
-    tbb::parallel_for((long long)0, blocks, [&](long long b) {
-      uint32_t* o = &offs[(size_t)(b * kDigits)];
-      for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i)
-        to[o[(src[i].k[axis] >> shift) & mask]++] = src[i];
-    });
-    src = to;
+  };
+  tbb::parallel_for((long long)0, blocks, [&](long long b) {
+    uint32_t* h[3] = {&offs[0][(size_t)(b * kDigits)], &offs[1][(size_t)(b * kDigits)], &offs[2][(size_t)(b * kDigits)]};
+    for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i)
+      for (int a = 0; a < 3; ++a) ++h[a][in[i].k[a] & kMask];
+  });
+  for (auto& o : offs) prefix(o);
+  tbb::parallel_for((long long)0, blocks, [&](long long b) {
+    uint32_t* o[3] = {&offs[0][(size_t)(b * kDigits)], &offs[1][(size_t)(b * kDigits)], &offs[2][(size_t)(b * kDigits)]};
+    for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i) {
+      const SortKey x = in[i];
+      for (int a = 0; a < 3; ++a) out[a][o[a][x.k[a] & kMask]++] = x;
+    }
+  });
+  for (int a = 0; a < 3; ++a) {
+    std::vector<uint32_t>& off = offs[a];
+    const SortKey* src = out[a];
+    SortKey* dst[2] = {tmp[a], out[a]};
+    for (int pass = 1; pass < 3; ++pass) {
+      const int shift = pass * kBits;
+      std::fill(off.begin(), off.end(), 0u);
+      tbb::parallel_for((long long)0, blocks, [&](long long b) {
+        uint32_t* h = &off[(size_t)(b * kDigits)];
+        for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i) ++h[(src[i].k[a] >> shift) & kMask];
+      });
+      prefix(off);
+      SortKey* to = dst[pass - 1];
+      tbb::parallel_for((long long)0, blocks, [&](long long b) {
+        uint32_t* o = &off[(size_t)(b * kDigits)];
+        for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i)
+          to[o[(src[i].k[a] >> shift) & kMask]++] = src[i];
+      });
+      src = to;
+    }
   }
 }
 
@@ -308,8 +329,8 @@ void KdTreeBuilder::build(const Photon* photons, long long n, Photon* out, int t
   b.node_photon = s_->node_photon.get();
   b.node_axis = s_->node_axis.get();
   // The photons in input order, then sorted on each axis into buf[0]: an
-  // LSD sort is stable, so ties keep the input order, (k[a], idx). Axis 0
-  // last: its scratch holds the input.
+  // LSD sort is stable, so ties keep the input order, (k[a], idx). The input
+  // lies in axis 0's scratch, free once the first digit is scattered.
   SortKey* input = b.buf[1][0];
   blocks([&](long long i) {
     SortKey& e = input[i];
@@ -322,7 +343,9 @@ void KdTreeBuilder::build(const Photon* photons, long long n, Photon* out, int t
     }
     e.idx = (uint32_t)i;
   });
-  for (int a = 2; a >= 0; --a) radix_sort(input, b.buf[0][a], b.buf[1][a], n, a);
+  SortKey* const sorted[3] = {b.buf[0][0], b.buf[0][1], b.buf[0][2]};
+  SortKey* const tmp[3] = {b.buf[1][0], b.buf[1][1], b.buf[1][2]};
+  radix_sort3(input, sorted, tmp, n);
   presorted(b, n, 0, 0, 0, 0, 0u);
   // A gather from all over the input: prefetched some nodes ahead.
   constexpr long long kAhead = 16;
