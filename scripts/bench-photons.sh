@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # kd-tree build time of a photon pass: the presorted build against the
 # reference build it replaced, interleaved, medians and ranges of wall and
-# CPU time (bench/bench_photons.cpp). Then, with --render, one photon pass
+# CPU time, and the canonical order before the build (comparison sort against
+# counting sort + gather) (bench/bench_photons.cpp). Then, with --render, one photon pass
 # breakdown of `quasar render --stats` on the Cornell box (trace, read-back,
 # canonical order, kd build, upload) at 1e6 and 1e7 photons a pass.
 # Arguments go to bench_photons, e.g.:
