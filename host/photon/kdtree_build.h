@@ -6,6 +6,7 @@
 // the left subtree have coordinate <= it, those in the right subtree >= it.
 // kernels/shared/kdtree.h queries this layout on the host and on devices.
 #pragma once
+#include <cstdint>
 #include <memory>
 #include <vector>
 
@@ -39,6 +40,10 @@ class KdTreeBuilder {
   ~KdTreeBuilder();
   // `tree` becomes the tree of `photons` (resized; its storage reused).
   void build(const std::vector<Photon>& photons, std::vector<Photon>& tree);
+  // out[0, n) becomes the tree of photons[0, n), each tag ANDed with
+  // `tag_mask` (a photon map's records in canonical order still carry their
+  // event numbers there, photon_order.h).
+  void build(const Photon* photons, long long n, Photon* out, int tag_mask);
   // Scratch held now, and per photon of capacity (about 100 bytes).
   long long scratch_bytes() const;
   static long long bytes_per_photon();
