@@ -13,7 +13,7 @@ __kernel void trace_closest(__global const BvhNode* nodes, __global const TriVer
   if (i >= n_rays) return;
   __global const float* r = rays + 8 * i;
   Hit h;
-  bvh_intersect(nodes, tris, v3(r[0], r[1], r[2]), v3(r[4], r[5], r[6]), r[3], &h);
+  bvh4_intersect(nodes, tris, v3(r[0], r[1], r[2]), v3(r[4], r[5], r[6]), r[3], &h);
   hits[i] = h;
 }
 
@@ -22,7 +22,7 @@ __kernel void trace_occluded(__global const BvhNode* nodes, __global const TriVe
   int i = (int)get_global_id(0);
   if (i >= n_rays) return;
   __global const float* r = rays + 8 * i;
-  occluded[i] = bvh_occluded(nodes, tris, v3(r[0], r[1], r[2]), v3(r[4], r[5], r[6]), r[3]);
+  occluded[i] = bvh4_occluded(nodes, tris, v3(r[0], r[1], r[2]), v3(r[4], r[5], r[6]), r[3]);
 }
 
 /* The same queries on the 8-wide compressed tree (BvhNode8). */

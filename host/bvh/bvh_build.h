@@ -72,11 +72,11 @@ FlatBvh build_bvh(const float* tri_pos, size_t tri_count, const BvhBuildOptions&
 // The closest hit and the any-hit query of intersect.h on whichever tree b holds.
 inline int flat_intersect(const FlatBvh& b, vec3 o, vec3 d, float tmax, Hit* hit) {
   return b.width == 8 ? bvh8_intersect(b.nodes8.data(), b.tris.data(), o, d, tmax, hit)
-                      : bvh_intersect(b.nodes.data(), b.tris.data(), o, d, tmax, hit);
+                      : bvh4_intersect(b.nodes.data(), b.tris.data(), o, d, tmax, hit);
 }
 inline int flat_occluded(const FlatBvh& b, vec3 o, vec3 d, float tmax) {
   return b.width == 8 ? bvh8_occluded(b.nodes8.data(), b.tris.data(), o, d, tmax)
-                      : bvh_occluded(b.nodes.data(), b.tris.data(), o, d, tmax);
+                      : bvh4_occluded(b.nodes.data(), b.tris.data(), o, d, tmax);
 }
 
 // Bytes of the node array (the tree's memory without the triangles).

@@ -102,6 +102,10 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
   sub->add_option("--out", o.out, "output EXR, PATH.exr (the PNG is written beside it as PATH.png)");
   sub->add_option("--layers", o.layers, "layers EXR for photon methods (default OUT.layers.exr)");
   sub->add_flag("--fast-math", o.fast_math, "compile kernels with -cl-fast-relaxed-math");
+  sub->add_option("--bvh", o.bvh,
+                  "BVH the kernels traverse: 4 (4-wide), 8 (8-wide compressed) or auto (by device, "
+                  "docs/bvh.md); default: the scene's render.bvh, else auto")
+      ->check(CLI::IsMember({"4", "8", "auto"}));
   sub->add_flag("--stats", o.stats, "print features compiled, buffers and device memory");
   sub->add_flag("--quiet", o.quiet, "no progress output");
   sub->add_option("--log", o.log, "json: one JSON record per pass on stdout")->check(CLI::IsMember({"json"}));

@@ -3,12 +3,15 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <stdexcept>
+#include <string>
 
 namespace quasar {
 
-std::string program_options(uint32_t features, bool fast_math) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "-DQUASAR_FEATURES=0x%xu", features);
+std::string program_options(uint32_t features, bool fast_math, int bvh_width) {
+  if (bvh_width != 4 && bvh_width != 8) throw std::invalid_argument("BVH width " + std::to_string(bvh_width) + ": 4 or 8");
+  char buf[80];
+  std::snprintf(buf, sizeof buf, "-DQUASAR_FEATURES=0x%xu -DQUASAR_BVH_WIDTH=%d", features, bvh_width);
   std::string o = buf;
   if (fast_math) o += " -cl-fast-relaxed-math";
   return o;
@@ -26,8 +29,10 @@ void set_analytic_record(const TriShade& sh, TriVerts* tv) {
   tv->pad1 = 0;
 }
 
-DeviceScene::DeviceScene(const Scene& scene, ClContext& cl) : features(scene.features) {
-  bvh = build_bvh(scene.tri_pos.data(), scene.triangle_count());
+DeviceScene::DeviceScene(const Scene& scene, ClContext& cl, int width) : features(scene.features), bvh_width(width) {
+  BvhBuildOptions bo;
+  bo.width = width;
+  bvh = build_bvh(scene.tri_pos.data(), scene.triangle_count(), bo);
   // Shading data follows the traversal order, and `prim` becomes the leaf
   // index, so that one index serves TriVerts and TriShade (surface.h).
   shade.resize(bvh.tris.size());
@@ -45,7 +50,8 @@ DeviceScene::DeviceScene(const Scene& scene, ClContext& cl) : features(scene.fea
   for (int a = 0; a < 3; ++a) center[a] = scene.bound_center[a];
   radius = (float)std::max(scene.bound_radius, 1e-6);
 
-  nodes = cl.buffer_from("BVH nodes", bvh.nodes);
+  // Only the chosen tree exists (build_bvh fills one node array).
+  nodes = width == 8 ? cl.buffer_from("BVH nodes (8-wide)", bvh.nodes8) : cl.buffer_from("BVH nodes (4-wide)", bvh.nodes);
   tris = cl.buffer_from("BVH triangles", bvh.tris);
   shade_buf = cl.buffer_from("triangle shading data", shade);
   mats = cl.buffer_from("materials", scene.materials);

@@ -19,12 +19,14 @@ struct DeviceScene {
   float center[3] = {0, 0, 0};
   float radius = 1.0f;
   uint32_t features = 0;
+  int bvh_width = 4;  // the tree built and uploaded (bvh.width): programs need -DQUASAR_BVH_WIDTH of it
 
   cl::Buffer nodes, tris, shade_buf, mats, lights, emit, tex, texels;
   cl::Buffer media;  // empty (no allocation) when the scene has no media
 
-  // Builds the BVH and uploads everything; `features` is the scene's mask.
-  DeviceScene(const Scene& scene, ClContext& cl);
+  // Builds the BVH of width 4 or 8 (only that one) and uploads everything;
+  // `features` is the scene's mask.
+  DeviceScene(const Scene& scene, ClContext& cl, int bvh_width = 4);
 
   // Sets kernel arguments 1..9 (SCENE_VIEW_ARGS after params) and returns 10,
   // the index of the first kernel-specific argument. Argument 0 is params.
@@ -45,7 +47,8 @@ inline cl::NDRange global_size(long long n, size_t local) {
   return cl::NDRange((size_t)((n + (long long)local - 1) / (long long)local * (long long)local));
 }
 
-// The program options for a scene's feature mask: "-DQUASAR_FEATURES=0x.. [-cl-fast-relaxed-math]".
-std::string program_options(uint32_t features, bool fast_math);
+// The program options for a scene's feature mask and tree:
+// "-DQUASAR_FEATURES=0x.. -DQUASAR_BVH_WIDTH=4|8 [-cl-fast-relaxed-math]".
+std::string program_options(uint32_t features, bool fast_math, int bvh_width = 4);
 
 }  // namespace quasar

@@ -30,7 +30,8 @@ void JobProgress::header(const Scene& scene, const Renderer& r, const ClContext&
                  scene.triangle_count(), method_name(o_.method));
     if (o_.method != Method::PathTrace) std::fprintf(stderr, " bdd %d", o_.bdd);
     if (o_.max_depth > 0) std::fprintf(stderr, ", max_depth %d (a cap: the meter reports what it cuts)", o_.max_depth);
-    std::fprintf(stderr, ", device %s", dev.name.c_str());
+    std::fprintf(stderr, ", device %s, BVH %d-wide (%s)", dev.name.c_str(), r.bvh_choice().width,
+                 r.bvh_choice().reason.c_str());
     if (Comm::distributed()) std::fprintf(stderr, " (rank 0 of %d)", Comm::size());
     std::fprintf(stderr, "\n");
   }
@@ -41,6 +42,10 @@ void JobProgress::header(const Scene& scene, const Renderer& r, const ClContext&
   if (o_.stats) {
     std::fprintf(stderr, "stats: features 0x%x (%s)\n", r.device_scene().features,
                  feature_names(r.device_scene().features).c_str());
+    const FlatBvh& bvh = r.device_scene().bvh;
+    std::fprintf(stderr, "stats: BVH %d-wide (%s): %zu nodes of %zu bytes, depth %d, %zu primitives\n", bvh.width,
+                 r.bvh_choice().reason.c_str(), bvh.width == 8 ? bvh.nodes8.size() : bvh.nodes.size(),
+                 bvh.width == 8 ? sizeof(BvhNode8) : sizeof(BvhNode), bvh.depth, bvh.tris.size());
     for (auto& b : r.builds())
       std::fprintf(stderr, "stats: program options \"%s\": %s in %.1f ms\n", b.options.c_str(),
                    b.from_cache ? "from cache" : "compiled", b.ms);

@@ -28,6 +28,7 @@ static RenderOptions resolve_options(const RenderOptions& opt, const Scene& scen
   RenderOptions o = opt;
   if (o.max_depth < 0) o.max_depth = scene.render_defaults.value("max_depth", 0);
   if (o.spp <= 0 && o.time_s <= 0 && o.target_error <= 0) o.spp = scene.render_defaults.value("spp", 16);
+  if (o.bvh.empty()) o.bvh = scene.render_defaults.value("bvh", std::string("auto"));
   return o;
 }
 

@@ -56,6 +56,9 @@ struct RenderOptions {
   int width = 0, height = 0;    // override the scene camera's resolution (0 = keep)
   bool photon_direct = false;   // direct light from photons instead of next-event estimation
   bool fast_math = false;       // -cl-fast-relaxed-math
+  // The BVH the kernels traverse: "4", "8" or "auto" (device/bvh_choice.h);
+  // "" = the scene's render.bvh, else auto.
+  std::string bvh;
   bool stats = false;
   bool quiet = false;
   bool png = true;

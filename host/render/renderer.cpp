@@ -42,11 +42,12 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
       film_(opt.width > 0 ? opt.width : scene.camera.width, opt.height > 0 ? opt.height : scene.camera.height) {
   camera_.width = film_.width;
   camera_.height = film_.height;
-  dev_ = std::make_unique<DeviceScene>(scene, cl);
+  bvh_ = choose_bvh(opt_.bvh.empty() ? "auto" : opt_.bvh, cl.info());
+  dev_ = std::make_unique<DeviceScene>(scene, cl, bvh_.width);
   uint32_t feats = dev_->features;
   // The standard method ignores the quasi-specular split: its code is not compiled.
   if (opt_.method != Method::QuasiSpecular) feats &= ~FEAT_QS;
-  std::string options = program_options(feats, opt_.fast_math);
+  std::string options = program_options(feats, opt_.fast_math, bvh_.width);
   BuildReport rep;
   if (uses_photons(opt_.method)) {
     camera_prog_ = cl_.build("camera_trace.cl", options, &rep);
@@ -200,7 +201,7 @@ void Renderer::camera_pass(long long pass, PassStats& st) {
 }
 
 std::vector<float> Renderer::first_hits() {
-  cl::Program prog = cl_.build("aov.cl", program_options(dev_->features, false));
+  cl::Program prog = cl_.build("aov.cl", program_options(dev_->features, false, dev_->bvh_width));
   cl::Kernel k(prog, "first_hit");
   const int pixels = film_.width * film_.height;
   std::vector<float> out((size_t)pixels * 7);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "cl/runtime.h"
+#include "device/bvh_choice.h"
 #include "device/device_scene.h"
 #include "render/film.h"
 #include "render/render_options.h"
@@ -48,6 +49,7 @@ class Renderer {
   Film& film() { return film_; }
   const Film& film() const { return film_; }
   const DeviceScene& device_scene() const { return *dev_; }
+  const BvhChoice& bvh_choice() const { return bvh_; }
   const std::vector<BuildReport>& builds() const { return builds_; }
   // The illuminance maps of the scene's sensor meshes (null without sensors or photons).
   const IlluminanceMaps* illuminance() const { return illum_.get(); }
@@ -75,6 +77,7 @@ class Renderer {
   CameraDesc camera_;  // the scene's camera with the resolution override applied
   ClContext& cl_;
   RenderOptions opt_;
+  BvhChoice bvh_;  // the tree dev_ holds and the programs traverse
   std::unique_ptr<DeviceScene> dev_;
   Film film_;
   cl::Program camera_prog_;

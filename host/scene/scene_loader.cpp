@@ -550,10 +550,17 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
       r.fail("nested deeper than " + std::to_string(kMaxRenderDepth) + " levels");
     // Every key is applied by `quasar render` (a command-line option wins):
     // an unknown one is refused, never ignored.
-    r.allow_keys({"spp", "max_depth"});
+    r.allow_keys({"spp", "max_depth", "bvh"});
     if (r.has("spp")) r.at("spp").integer(1, 1 << 30);
     if (r.has("max_depth")) r.at("max_depth").integer(0, PATH_SAFETY_EVENTS);
+    std::string bvh;  // 4, 8 (numbers or strings) or "auto", kept as the string --bvh takes
+    if (r.has("bvh")) {
+      JNode b = r.at("bvh");
+      bvh = b.json().is_number() ? std::to_string(b.integer(4, 8)) : b.string();
+      if (bvh != "4" && bvh != "8" && bvh != "auto") b.fail("is " + b.json().dump() + ": expected 4, 8 or \"auto\"");
+    }
     scene.render_defaults = std::move(root_json["render"]);
+    if (!bvh.empty()) scene.render_defaults["bvh"] = bvh;
   }
   scene.features = scene_features(scene.materials, scene.lights);
   for (const TriShade& sh : scene.shade)

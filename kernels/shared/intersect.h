@@ -56,8 +56,8 @@
  * root) the stack holds at most 3 k entries before its own pushes, 3 k + 4
  * after. A tree of depth D (the deepest node) so needs 3 D + 4 entries:
  * BVH_STACK_SIZE = 3 BVH_MAX_DEPTH + 4. (Until the 8-wide tree came this read
- * 3 D + 1, counting only inner children; that holds for bvh_occluded, which
- * tests leaves at once, but not for bvh_intersect, which pushes them.)
+ * 3 D + 1, counting only inner children; that holds for bvh4_occluded, which
+ * tests leaves at once, but not for bvh4_intersect, which pushes them.)
  * build_bvh() guarantees depth <= BVH_MAX_DEPTH: it asks Embree for that
  * maxDepth, checks the depth of the flattened tree, and falls back to a
  * median-split build (depth about log4(triangles / leaf size)) if Embree cannot
@@ -91,7 +91,7 @@
  *  - Stack bound (BVH8_STACK_SIZE): as above with eight lanes: each ancestor
  *    leaves at most seven entries, a node pushes at most eight, so a tree of
  *    depth D needs 7 D + 8 entries (closest hit pushes leaves too; the
- *    deepest nodes push only leaves); bvh_occluded pushes inner children
+ *    deepest nodes push only leaves); bvh8_occluded pushes inner children
  *    only, 7 (D - 1) + 8 <= 7 D + 8. build_bvh() keeps D <= BVH8_MAX_DEPTH
  *    for the 8-wide tree as for the 4-wide one (Embree's maxDepth, a check,
  *    an 8-way median-split fallback).
@@ -103,6 +103,7 @@
 #include "qcompat.h"
 #include "types.h"
 #include "features.h"
+#include "bvh_width.h"
 
 #define BVH_STACK_SIZE (3 * BVH_MAX_DEPTH + 4)
 #define BVH8_STACK_SIZE (7 * BVH8_MAX_DEPTH + 8)
@@ -440,65 +441,106 @@ QFN qf4 ray_box4(const RayPre* r, QG const BvhNode* n, float tmax) {
   return qf4_le_else(tn, tf, -1.0f);
 }
 
-/* Closest hit. At each node the four child boxes are tested together and
- * the children the ray enters, leaves and inner nodes alike, are pushed with
- * their entry distances, farthest first; the nearest is popped next, and a
- * popped child is culled against the current closest t. */
-QFN int bvh_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax, Hit* hit) {
-  RayPre r = ray_prepare(o, d);
-  int stack[BVH_STACK_SIZE];       /* child: node index or first triangle */
-  int stack_count[BVH_STACK_SIZE]; /* 0: inner node, else leaf triangles */
-  float stack_t[BVH_STACK_SIZE];
-  int sp = 0;
-  hit->prim = -1;
-  hit->t = tmax;
-  hit->u = 0.0f;
-  hit->v = 0.0f;
-  int ni = 0;
-  for (;;) {
-    QG const BvhNode* n = nodes + ni;
-    float te[4];
-    qf4_store(ray_box4(&r, n, hit->t), te);
-    int base = sp;
-    for (int c = 0; c < 4; ++c) {
-      float t = te[c];
-      if (t < 0.0f) continue;
-      int j = sp++;
-      for (; j > base && stack_t[j - 1] < t; --j) {
-        stack[j] = stack[j - 1];
-        stack_count[j] = stack_count[j - 1];
-        stack_t[j] = stack_t[j - 1];
-      }
-      stack[j] = n->child[c];
-      stack_count[j] = n->count[c];
-      stack_t[j] = t;
-    }
-    BVH_STACK_PROBE(sp);
-    /* Pop until a node that can still hold a closer hit, testing leaves. */
-    for (;;) {
-      if (sp == 0) return hit->prim >= 0;
-      --sp;
-      if (stack_t[sp] > hit->t * RAY_BOX_ROBUST) continue;
-      int count = stack_count[sp];
-      if (count == 0) {
-        ni = stack[sp];
-        break;
-      }
-      for (int i = stack[sp]; i < stack[sp] + count; ++i) {
-        float t, u, v;
-        if (prim_intersect(&r, o, d, tris + i, hit->t, &t, &u, &v)) {
-          hit->t = t;
-          hit->u = u;
-          hit->v = v;
-          hit->prim = tris[i].prim;
-        }
-      }
+/* ---- Traversal pieces both widths share ----------------------------------- */
+
+/* The closest hit among the primitives [first, first + count) of a leaf:
+ * each one closer than hit->t replaces it. Both trees call this (and
+ * leaf_occluded), so a leaf is tested the same way at either width. */
+QFN void leaf_intersect(const RayPre* r, vec3 o, vec3 d, QG const TriVerts* tris, int first, int count, Hit* hit) {
+  for (int i = first; i < first + count; ++i) {
+    float t, u, v;
+    if (prim_intersect(r, o, d, tris + i, hit->t, &t, &u, &v)) {
+      hit->t = t;
+      hit->u = u;
+      hit->v = v;
+      hit->prim = tris[i].prim;
     }
   }
 }
 
+/* Whether any primitive of [first, first + count) is hit within (0, tmax]. */
+QFN int leaf_occluded(const RayPre* r, vec3 o, vec3 d, QG const TriVerts* tris, int first, int count, float tmax) {
+  for (int i = first; i < first + count; ++i) {
+    float t, u, v;
+    if (prim_intersect(r, o, d, tris + i, tmax, &t, &u, &v)) return 1;
+  }
+  return 0;
+}
+
+/* The closest-hit traversal stack, arrays the caller sizes for its width:
+ * child (node index or first primitive), count (0: inner node, else the
+ * leaf's primitives) and entry distance t; sp entries in use. */
+typedef struct {
+  int* child;
+  int* count;
+  float* t;
+  int sp;
+} TraversalStack;
+
+/* Push a child entered at distance t, keeping the entries above `base` (this
+ * node's pushes) sorted farthest first when `sorted` (insertion). */
+QFN void stack_push(TraversalStack* s, int base, int child, int count, float t, int sorted) {
+  int j = s->sp++;
+  if (sorted) {
+    for (; j > base && s->t[j - 1] < t; --j) {
+      s->child[j] = s->child[j - 1];
+      s->count[j] = s->count[j - 1];
+      s->t[j] = s->t[j - 1];
+    }
+  }
+  s->child[j] = child;
+  s->count[j] = count;
+  s->t[j] = t;
+}
+
+/* Pop until an inner node that can still hold a closer hit, testing the
+ * leaves popped on the way (a popped entry farther than the current closest
+ * t is culled). Returns the node, or -1 when the stack is empty. */
+QFN int stack_pop_node(TraversalStack* s, const RayPre* r, vec3 o, vec3 d, QG const TriVerts* tris, Hit* hit) {
+  for (;;) {
+    if (s->sp == 0) return -1;
+    int k = --s->sp;
+    if (s->t[k] > hit->t * RAY_BOX_ROBUST) continue;
+    if (s->count[k] == 0) return s->child[k];
+    leaf_intersect(r, o, d, tris, s->child[k], s->count[k], hit);
+  }
+}
+
+QFN void hit_clear(Hit* hit, float tmax) {
+  hit->prim = -1;
+  hit->t = tmax;
+  hit->u = 0.0f;
+  hit->v = 0.0f;
+}
+
+/* ---- 4-wide tree ---------------------------------------------------------- */
+
+/* Closest hit. At each node the four child boxes are tested together and
+ * the children the ray enters, leaves and inner nodes alike, are pushed with
+ * their entry distances, farthest first; the nearest is popped next, and a
+ * popped child is culled against the current closest t. */
+QFN int bvh4_intersect(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax, Hit* hit) {
+  RayPre r = ray_prepare(o, d);
+  int child[BVH_STACK_SIZE], count[BVH_STACK_SIZE];
+  float te_stack[BVH_STACK_SIZE];
+  TraversalStack st = {child, count, te_stack, 0};
+  hit_clear(hit, tmax);
+  int ni = 0;
+  do {
+    QG const BvhNode* n = nodes + ni;
+    float te[4];
+    qf4_store(ray_box4(&r, n, hit->t), te);
+    int base = st.sp;
+    for (int c = 0; c < 4; ++c)
+      if (te[c] >= 0.0f) stack_push(&st, base, n->child[c], n->count[c], te[c], 1);
+    BVH_STACK_PROBE(st.sp);
+    ni = stack_pop_node(&st, &r, o, d, tris, hit);
+  } while (ni >= 0);
+  return hit->prim >= 0;
+}
+
 /* Any hit with 0 < t <= tmax (shadow rays). */
-QFN int bvh_occluded(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax) {
+QFN int bvh4_occluded(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax) {
   RayPre r = ray_prepare(o, d);
   int stack[BVH_STACK_SIZE];
   int sp = 0;
@@ -510,14 +552,8 @@ QFN int bvh_occluded(QG const BvhNode* nodes, QG const TriVerts* tris, vec3 o, v
     for (int c = 0; c < 4; ++c) {
       if (te[c] < 0.0f) continue;
       int count = n->count[c];
-      if (count == 0) {
-        stack[sp++] = n->child[c];
-        continue;
-      }
-      for (int i = n->child[c]; i < n->child[c] + count; ++i) {
-        float t, u, v;
-        if (prim_intersect(&r, o, d, tris + i, tmax, &t, &u, &v)) return 1;
-      }
+      if (count == 0) stack[sp++] = n->child[c];
+      else if (leaf_occluded(&r, o, d, tris, n->child[c], count, tmax)) return 1;
     }
     BVH_STACK_PROBE(sp);
     if (sp == 0) return 0;
@@ -556,66 +592,33 @@ QFN qf8 ray_box8(const RayPre* r, QG const BvhNode8* n, float tmax) {
   return qf8_le_else(tn, tf, -1.0f);
 }
 
-/* Closest hit on the 8-wide tree: as bvh_intersect, with the slots taken in
+/* Closest hit on the 8-wide tree: as bvh4_intersect, with the slots taken in
  * the ray's octant order (farthest rank pushed first). */
 QFN int bvh8_intersect(QG const BvhNode8* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax, Hit* hit) {
   RayPre r = ray_prepare(o, d);
   const int far_first = ray_octant(&r) ^ 7;
-  int stack[BVH8_STACK_SIZE];       /* child: node index or first primitive */
-  int stack_count[BVH8_STACK_SIZE]; /* 0: inner node, else leaf primitives */
-  float stack_t[BVH8_STACK_SIZE];
-  int sp = 0;
-  hit->prim = -1;
-  hit->t = tmax;
-  hit->u = 0.0f;
-  hit->v = 0.0f;
+  int child[BVH8_STACK_SIZE], count[BVH8_STACK_SIZE];
+  float te_stack[BVH8_STACK_SIZE];
+  TraversalStack st = {child, count, te_stack, 0};
+  hit_clear(hit, tmax);
   int ni = 0;
-  for (;;) {
+  do {
     QG const BvhNode8* n = nodes + ni;
     QG const uchar* first = (QG const uchar*)n->lane;
-    QG const uchar* count = first + 8;
+    QG const uchar* cnt = first + 8;
     float te[8];
     qf8_store(ray_box8(&r, n, hit->t), te);
-    int base = sp;
+    int base = st.sp;
     for (int k = 0; k < 8; ++k) {
       int c = k ^ far_first;
-      float t = te[c];
-      if (t < 0.0f) continue;
-      int cn = count[c];
-      if (cn == BVH8_COUNT_EMPTY) continue;
-      int j = sp++;
-#if BVH8_SORT
-      for (; j > base && stack_t[j - 1] < t; --j) {
-        stack[j] = stack[j - 1];
-        stack_count[j] = stack_count[j - 1];
-        stack_t[j] = stack_t[j - 1];
-      }
-#endif
-      stack[j] = (cn == BVH8_COUNT_INNER ? n->child_base : n->tri_base) + first[c];
-      stack_count[j] = cn;
-      stack_t[j] = t;
+      int cn = cnt[c];
+      if (te[c] < 0.0f || cn == BVH8_COUNT_EMPTY) continue;
+      stack_push(&st, base, (cn == BVH8_COUNT_INNER ? n->child_base : n->tri_base) + first[c], cn, te[c], BVH8_SORT);
     }
-    BVH_STACK_PROBE(sp);
-    for (;;) {
-      if (sp == 0) return hit->prim >= 0;
-      --sp;
-      if (stack_t[sp] > hit->t * RAY_BOX_ROBUST) continue;
-      int cn = stack_count[sp];
-      if (cn == 0) {
-        ni = stack[sp];
-        break;
-      }
-      for (int i = stack[sp]; i < stack[sp] + cn; ++i) {
-        float t, u, v;
-        if (prim_intersect(&r, o, d, tris + i, hit->t, &t, &u, &v)) {
-          hit->t = t;
-          hit->u = u;
-          hit->v = v;
-          hit->prim = tris[i].prim;
-        }
-      }
-    }
-  }
+    BVH_STACK_PROBE(st.sp);
+    ni = stack_pop_node(&st, &r, o, d, tris, hit);
+  } while (ni >= 0);
+  return hit->prim >= 0;
 }
 
 /* Any hit with 0 < t <= tmax on the 8-wide tree. */
@@ -628,28 +631,45 @@ QFN int bvh8_occluded(QG const BvhNode8* nodes, QG const TriVerts* tris, vec3 o,
   for (;;) {
     QG const BvhNode8* n = nodes + ni;
     QG const uchar* first = (QG const uchar*)n->lane;
-    QG const uchar* count = first + 8;
+    QG const uchar* cnt = first + 8;
     float te[8];
     qf8_store(ray_box8(&r, n, tmax), te);
     for (int k = 0; k < 8; ++k) {
       int c = k ^ far_first;
-      if (te[c] < 0.0f) continue;
-      int cn = count[c];
-      if (cn == BVH8_COUNT_EMPTY) continue;
-      if (cn == BVH8_COUNT_INNER) {
-        stack[sp++] = n->child_base + first[c];
-        continue;
-      }
-      for (int i = n->tri_base + first[c]; i < n->tri_base + first[c] + cn; ++i) {
-        float t, u, v;
-        if (prim_intersect(&r, o, d, tris + i, tmax, &t, &u, &v)) return 1;
-      }
+      int cn = cnt[c];
+      if (te[c] < 0.0f || cn == BVH8_COUNT_EMPTY) continue;
+      if (cn == BVH8_COUNT_INNER) stack[sp++] = n->child_base + first[c];
+      else if (leaf_occluded(&r, o, d, tris, n->tri_base + first[c], cn, tmax)) return 1;
     }
     BVH_STACK_PROBE(sp);
     if (sp == 0) return 0;
     ni = stack[--sp];
   }
 }
+
+/* ---- The tree the program uses (QUASAR_BVH_WIDTH) --------------------------
+ *
+ * Render programs are built with -DQUASAR_BVH_WIDTH=4 or 8 (host/device,
+ * program_options; the program cache key holds the options), and the scene
+ * buffers hold only that tree. BvhTreeNode is its node type, and
+ * bvh_intersect / bvh_occluded, the entry points every kernel calls, traverse
+ * it. Without the define (the host build of the shared maths, test kernels)
+ * it is the 4-wide tree. */
+#if QUASAR_BVH_WIDTH == 8
+QFN int bvh_intersect(QG const BvhTreeNode* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax, Hit* hit) {
+  return bvh8_intersect(nodes, tris, o, d, tmax, hit);
+}
+QFN int bvh_occluded(QG const BvhTreeNode* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax) {
+  return bvh8_occluded(nodes, tris, o, d, tmax);
+}
+#else
+QFN int bvh_intersect(QG const BvhTreeNode* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax, Hit* hit) {
+  return bvh4_intersect(nodes, tris, o, d, tmax, hit);
+}
+QFN int bvh_occluded(QG const BvhTreeNode* nodes, QG const TriVerts* tris, vec3 o, vec3 d, float tmax) {
+  return bvh4_occluded(nodes, tris, o, d, tmax);
+}
+#endif
 
 /* Robust spawn point: Waechter and Binder, "A Fast and Robust Method for
  * Avoiding Self-Intersection", Ray Tracing Gems (2019), ch. 6, listing 6-1.

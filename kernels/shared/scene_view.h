@@ -4,9 +4,10 @@
 #ifndef QUASAR_SCENE_VIEW_H
 #define QUASAR_SCENE_VIEW_H
 #include "types.h"
+#include "bvh_width.h"
 
 typedef struct {
-  QG const BvhNode* nodes;
+  QG const BvhTreeNode* nodes; /* the QUASAR_BVH_WIDTH tree (bvh_width.h) */
   QG const TriVerts* tris;
   QG const TriShade* shade;
   QG const Material* mats;
@@ -21,11 +22,11 @@ typedef struct {
 /* The kernel argument list that fills a SceneView, the same in every camera
  * and photon kernel so the host sets them by one function (host/render). */
 #define SCENE_VIEW_ARGS                                                                           \
-  QC const RenderParams *params, QG const BvhNode *nodes, QG const TriVerts *tris,                \
+  QC const RenderParams *params, QG const BvhTreeNode *nodes, QG const TriVerts *tris,                \
       QG const TriShade *shade, QG const Material *mats, QG const Light *lights,                  \
       QG const EmitTri *emit, QG const TextureInfo *tex, QG const float *texels, QG const Medium *media
 
-QFN SceneView scene_view_make(QC const RenderParams* params, QG const BvhNode* nodes, QG const TriVerts* tris,
+QFN SceneView scene_view_make(QC const RenderParams* params, QG const BvhTreeNode* nodes, QG const TriVerts* tris,
                               QG const TriShade* shade, QG const Material* mats, QG const Light* lights,
                               QG const EmitTri* emit, QG const TextureInfo* tex, QG const float* texels,
                               QG const Medium* media) {
