@@ -1,7 +1,11 @@
 /* intersect.h: ray/triangle and ray/BVH queries, one source for host and device.
  *
- * The BVH is the depth-first 4-wide tree of kernels/shared/types.h (BvhNode,
- * TriVerts), built by host/bvh/bvh_build.cpp. Compiled by g++ this header is the
+ * Two BVH layouts of kernels/shared/types.h, built by host/bvh/bvh_build.cpp:
+ * the depth-first 4-wide tree (BvhNode, bvh4_intersect / bvh4_occluded) and
+ * the 8-wide compressed one (BvhNode8, bvh8_*), with the same TriVerts
+ * leaves, tested by one leaf_intersect / leaf_occluded. bvh_intersect and
+ * bvh_occluded, the entry points of every render kernel, traverse the tree
+ * -DQUASAR_BVH_WIDTH selects (bvh_width.h; end of this file). Compiled by g++ this header is the
  * CPU reference that tests/device/test_bvh_device.cpp compares every OpenCL
  * device against bit for bit; tests/cpu/test_bvh.cpp compares it with Embree.
  *

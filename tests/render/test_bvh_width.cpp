@@ -105,3 +105,34 @@ TEST(BvhWidth, ChoiceNamesTheWidthAndRefusesOthers) {
 
 }  // namespace
 }  // namespace quasar::test
+
+namespace quasar::test {
+namespace {
+
+// The scene's render.bvh: 4, 8 (number or string) or "auto", kept as the
+// string --bvh takes; anything else is refused naming the key.
+TEST(BvhWidth, SceneRenderBlockNamesTheTree) {
+  std::ifstream f(scene_path("cornell_box.json"));
+  std::stringstream ss;
+  ss << f.rdbuf();
+  nlohmann::json j = nlohmann::json::parse(ss.str());
+  auto load_with = [&](const nlohmann::json& v) {
+    nlohmann::json k = j;
+    k["render"]["bvh"] = v;
+    return load_scene_from_string(k.dump(), "bvh.json", std::string(QUASAR_SOURCE_DIR) + "/scenes/");
+  };
+  EXPECT_EQ(load_with(8).render_defaults.value("bvh", std::string()), "8");
+  EXPECT_EQ(load_with("4").render_defaults.value("bvh", std::string()), "4");
+  EXPECT_EQ(load_with("auto").render_defaults.value("bvh", std::string()), "auto");
+  for (const nlohmann::json& bad : {nlohmann::json(16), nlohmann::json(5), nlohmann::json("wide"), nlohmann::json(true)}) {
+    try {
+      load_with(bad);
+      ADD_FAILURE() << "render.bvh " << bad.dump() << " was accepted";
+    } catch (const SceneError& e) {
+      EXPECT_NE(std::string(e.what()).find("/render/bvh"), std::string::npos) << e.what();
+    }
+  }
+}
+
+}  // namespace
+}  // namespace quasar::test
