@@ -68,21 +68,20 @@ void expect_agree(const WidthAgreement& w) {
   EXPECT_LT(w.mean_rel, 1e-4);
 }
 
-TEST(BvhWidth, PathTracerAgreesAtBothWidths) {
+// The path tracer at 4 spp a pass.
+RenderOptions pt_options(uint32_t seed) {
   RenderOptions o;
   o.method = Method::PathTrace;
-  o.seed = render_seed(17);
+  o.seed = render_seed(seed);
   o.spp_per_pass = 4;
-  expect_agree(compare_widths("cornell_box.json", o, 4));
+  return o;
 }
+
+TEST(BvhWidth, PathTracerAgreesAtBothWidths) { expect_agree(compare_widths("cornell_box.json", pt_options(17), 4)); }
 
 // A 5 120-triangle glass icosphere: a tree of several levels at both widths.
 TEST(BvhWidth, GlassSphereMeshAgreesAtBothWidths) {
-  RenderOptions o;
-  o.method = Method::PathTrace;
-  o.seed = render_seed(18);
-  o.spp_per_pass = 4;
-  expect_agree(compare_widths("glass_sphere.json", o, 4));
+  expect_agree(compare_widths("glass_sphere.json", pt_options(18), 4));
 }
 
 TEST(BvhWidth, PhotonMethodAgreesAtBothWidths) {
