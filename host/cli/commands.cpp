@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <exception>
+#include <map>
 
 #include "cli/cli_common.h"
 #include "dist/comm.h"
@@ -60,6 +61,11 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
   sub->add_option("--method", method, "pt (path tracing, the reference) | standard (photon maps, BDD) | qs (quasi-specular)")
       ->check(CLI::IsMember({"pt", "standard", "qs"}));
   sub->add_option("--bdd", o.bdd, "backward diffuse depth N (0..8)")->check(CLI::Range(0, 8));
+  sub->add_option("--pt-kernel", o.pt_kernel,
+                  "path tracer's kernels: mega (one kernel a path) | wavefront (a kernel a stage; scenes with media "
+                  "take mega); default: QUASAR_PT_KERNEL, else mega")
+      ->transform(CLI::CheckedTransformer(std::map<std::string, PtKernel>{{"mega", PtKernel::Mega},
+                                                                          {"wavefront", PtKernel::Wavefront}}));
   sub->add_option("--variant", variant, "quasi-specular variant: main (eq. 13) | alt (eq. 15)")
       ->check(CLI::IsMember({"main", "alt"}));
   auto* spp = sub->add_option("--spp", o.spp, "samples per pixel (total)")->check(CLI::Range(1, 1 << 30));

@@ -30,6 +30,7 @@ void JobProgress::header(const Scene& scene, const Renderer& r, const ClContext&
                  scene.triangle_count(), method_name(o_.method));
     if (o_.method != Method::PathTrace) std::fprintf(stderr, " bdd %d", o_.bdd);
     if (o_.max_depth > 0) std::fprintf(stderr, ", max_depth %d (a cap: the meter reports what it cuts)", o_.max_depth);
+    if (!r.pt_kernel_used().empty()) std::fprintf(stderr, ", pt kernel %s", r.pt_kernel_used().c_str());
     std::fprintf(stderr, ", device %s", dev.name.c_str());
     if (Comm::distributed()) std::fprintf(stderr, " (rank 0 of %d)", Comm::size());
     std::fprintf(stderr, "\n");
@@ -41,6 +42,9 @@ void JobProgress::header(const Scene& scene, const Renderer& r, const ClContext&
   if (o_.stats) {
     std::fprintf(stderr, "stats: features 0x%x (%s)\n", r.device_scene().features,
                  feature_names(r.device_scene().features).c_str());
+    if (!r.pt_kernel_used().empty())
+      std::fprintf(stderr, "stats: path tracer kernels: %s%s%s\n", r.pt_kernel_used().c_str(),
+                   r.pt_kernel_note().empty() ? "" : " (", r.pt_kernel_note().empty() ? "" : (r.pt_kernel_note() + ")").c_str());
     for (auto& b : r.builds())
       std::fprintf(stderr, "stats: program options \"%s\": %s in %.1f ms\n", b.options.c_str(),
                    b.from_cache ? "from cache" : "compiled", b.ms);

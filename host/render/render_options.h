@@ -8,6 +8,11 @@ namespace quasar {
 
 enum class Method { PathTrace, Standard, QuasiSpecular };
 enum class Variant { Main, Alt };
+// The path tracer's kernels (--pt-kernel): one megakernel (kernels/path_trace.cl)
+// or the wavefront stages (kernels/path_wavefront.cl); Auto: the environment's
+// QUASAR_PT_KERNEL (mega or wavefront; the test suite runs the path tracer's
+// tests through both), else kDefaultPtKernel.
+enum class PtKernel { Auto, Mega, Wavefront };
 
 const char* method_name(Method m);
 
@@ -29,10 +34,16 @@ constexpr double kFixedRadiusDivisor = 100.0;
 // traces the pass again (photon/photon_map.h), so this only sizes the first try.
 constexpr long long kPhotonsStoredPerEmitted = 4;
 
+// The path tracer's kernels where neither --pt-kernel nor QUASAR_PT_KERNEL
+// chooses (docs/performance.md, "Wavefront path tracer": measured on PoCL).
+constexpr PtKernel kDefaultPtKernel = PtKernel::Mega;
+PtKernel resolve_pt_kernel(PtKernel k);  // Auto -> QUASAR_PT_KERNEL or kDefaultPtKernel (renderer.cpp)
+
 struct RenderOptions {
   std::string scene;
   Method method = Method::PathTrace;
   Variant variant = Variant::Main;
+  PtKernel pt_kernel = PtKernel::Auto;
   int bdd = 0;                  // backward diffuse depth N (method.md eq. 5)
   int spp = 0;                  // total samples per pixel (0 = from --time or the scene's default)
   double time_s = 0.0;          // wall-clock budget (0 = use spp)

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <stdexcept>
 
 #include "scene/media.h"
@@ -34,6 +36,17 @@ const char* method_name(Method m) {
   return "?";
 }
 
+PtKernel resolve_pt_kernel(PtKernel k) {
+  if (k != PtKernel::Auto) return k;
+  const char* env = std::getenv("QUASAR_PT_KERNEL");
+  if (env && *env) {
+    if (!std::strcmp(env, "mega")) return PtKernel::Mega;
+    if (!std::strcmp(env, "wavefront")) return PtKernel::Wavefront;
+    throw std::runtime_error(std::string("QUASAR_PT_KERNEL=") + env + ": expected mega or wavefront");
+  }
+  return kDefaultPtKernel;
+}
+
 Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
     : scene_(scene),
       camera_(scene.camera),
@@ -60,14 +73,26 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
     photon_map_ = std::make_unique<PhotonMap>(cl_, *dev_, options, po, &rep);
     builds_.push_back(rep);
     if (!scene.sensors.empty()) illum_ = std::make_unique<IlluminanceMaps>(scene, *dev_);
-  } else {
-    camera_prog_ = cl_.build("path_trace.cl", options, &rep);
-    builds_.push_back(rep);
-    camera_kernel_ = cl::Kernel(camera_prog_, "path_trace");
   }
-  local_size_ = work_group_size(camera_kernel_, cl_);
   int pixels = film_.width * film_.height;
   tile_pixels_ = std::min(pixels, 1 << 18);
+  if (!uses_photons(opt_.method)) {
+    PtKernel k = resolve_pt_kernel(opt_.pt_kernel);
+    if (k == PtKernel::Wavefront && (feats & FEAT_MEDIA)) {
+      k = PtKernel::Mega;
+      pt_kernel_note_ = "the scene has media, which the wavefront stages do not trace";
+    }
+    if (k == PtKernel::Wavefront) {
+      wavefront_ = std::make_unique<WavefrontTracer>(cl_, *dev_, options, tile_pixels_, &rep);
+      builds_.push_back(rep);
+    } else {
+      camera_prog_ = cl_.build("path_trace.cl", options, &rep);
+      builds_.push_back(rep);
+      camera_kernel_ = cl::Kernel(camera_prog_, "path_trace");
+    }
+    pt_kernel_used_ = k == PtKernel::Wavefront ? "wavefront" : "megakernel";
+  }
+  if (!wavefront_) local_size_ = work_group_size(camera_kernel_, cl_);
   params_buf_ = cl_.buffer("render parameters", sizeof(RenderParams), nullptr, CL_MEM_READ_ONLY);
   out_buf_ = cl_.buffer("camera output tile", (size_t)tile_pixels_ * LAYER_COUNT * 3 * sizeof(float));
   bad_buf_ = cl_.buffer("bad-sample and safety-bound counts", (size_t)tile_pixels_ * 2 * sizeof(cl_int));
@@ -169,11 +194,13 @@ void Renderer::camera_pass(long long pass, PassStats& st) {
   const int pixels = film_.width * film_.height;
   std::vector<float> out((size_t)tile_pixels_ * LAYER_COUNT * 3);
   std::vector<cl_int> bad((size_t)tile_pixels_ * 2);
-  int karg = dev_->set_args(camera_kernel_, params_buf_);
-  camera_kernel_.setArg(karg, out_buf_);
-  camera_kernel_.setArg(karg + 1, bad_buf_);
-  if (photon_map_) camera_kernel_.setArg(karg + 2, photon_map_->buffer());
-  else camera_kernel_.setArg(karg + 2, rays_buf_);
+  if (!wavefront_) {
+    int karg = dev_->set_args(camera_kernel_, params_buf_);
+    camera_kernel_.setArg(karg, out_buf_);
+    camera_kernel_.setArg(karg + 1, bad_buf_);
+    if (photon_map_) camera_kernel_.setArg(karg + 2, photon_map_->buffer());
+    else camera_kernel_.setArg(karg + 2, rays_buf_);
+  }
   std::vector<cl_int> rays(uses_photons(opt_.method) ? 0 : tile_pixels_);
   // The film takes the pass only once every tile has succeeded, so that a
   // device error mid-pass leaves it holding whole passes.
@@ -183,7 +210,11 @@ void Renderer::camera_pass(long long pass, PassStats& st) {
     p.tile_offset = first;
     p.tile_count = std::min(tile_pixels_, pixels - first);
     q.enqueueWriteBuffer(params_buf_, CL_TRUE, 0, sizeof p, &p);
-    q.enqueueNDRangeKernel(camera_kernel_, cl::NullRange, global_size(p.tile_count, local_size_), cl::NDRange(local_size_));
+    if (wavefront_)
+      wavefront_->trace(params_buf_, p.tile_count, out_buf_, bad_buf_, rays_buf_);
+    else
+      q.enqueueNDRangeKernel(camera_kernel_, cl::NullRange, global_size(p.tile_count, local_size_),
+                             cl::NDRange(local_size_));
     q.enqueueReadBuffer(out_buf_, CL_TRUE, 0, (size_t)p.tile_count * LAYER_COUNT * 3 * sizeof(float), out.data());
     q.enqueueReadBuffer(bad_buf_, CL_TRUE, 0, (size_t)p.tile_count * 2 * sizeof(cl_int), bad.data());
     pass_film.add(out.data(), first, p.tile_count, p.spp, bad.data());

@@ -14,6 +14,7 @@
 #include "scene/scene.h"
 #include "photon/illuminance.h"
 #include "photon/photon_map.h"
+#include "render/wavefront.h"
 
 namespace quasar {
 
@@ -53,6 +54,10 @@ class Renderer {
   const IlluminanceMaps* illuminance() const { return illum_.get(); }
   IlluminanceMaps* illuminance() { return illum_.get(); }
   int spp_per_pass() const { return opt_.spp_per_pass; }
+  // The path tracer's kernels in use ("megakernel" or "wavefront", "" for the
+  // photon methods) and why, where the request could not be followed.
+  const std::string& pt_kernel_used() const { return pt_kernel_used_; }
+  const std::string& pt_kernel_note() const { return pt_kernel_note_; }
   // First hits through pixel centres: 7 floats per pixel (material index or
   // -1, position, geometric normal), from kernels/aov.cl.
   std::vector<float> first_hits();
@@ -82,6 +87,8 @@ class Renderer {
   cl::Buffer params_buf_, out_buf_, bad_buf_, rays_buf_;
   std::unique_ptr<PhotonMap> photon_map_;   // photon methods only
   std::unique_ptr<IlluminanceMaps> illum_;  // sensor meshes, photon methods only
+  std::unique_ptr<WavefrontTracer> wavefront_;  // the path tracer in stages (--pt-kernel wavefront)
+  std::string pt_kernel_used_, pt_kernel_note_;
   int tile_pixels_ = 0;
   size_t local_size_ = 64;
   std::vector<BuildReport> builds_;

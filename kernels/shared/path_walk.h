@@ -128,20 +128,28 @@ QFN int walk_depth_event(int step) {
   return step == DEPTH_SAFETY ? WALK_SAFETY : WALK_STOPPED;
 }
 
-/* Advances the path to its next event and says what it was (WALK_*). At a
- * volume event w.T does not yet hold the event's free-flight weight (v.ff);
- * walk_scatter applies it with the phase sample. */
-QFN int walk_step(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) {
+/* The first half of walk_step: the closest hit of the path's next ray, in
+ * *h. Returns 1 hit, 0 miss, WALK_EXTEND_SAFETY at the iteration bound (no
+ * ray traced). The wavefront tracer (kernels/path_wavefront.cl) runs it as
+ * its own stage and walk_after_hit as part of the next. */
+#define WALK_EXTEND_SAFETY (-1)
+QFN int walk_extend(const SceneView* s, PathState* w, Hit* h) {
+  if (w->steps >= PATH_SAFETY_ITERATIONS) return WALK_EXTEND_SAFETY;
+  w->steps += 1;
+  int hit = bvh_intersect(s->nodes, s->tris, w->o, w->d, Q_BIG, h);
+  w->rays += 1;
+  return hit;
+}
+
+/* The second half of walk_step: what the ray walk_extend traced met (hit
+ * its result, h its hit). */
+QFN int walk_after_hit(const SceneView* s, PathState* w, PathVertex* v, int hit, Hit h, Rng* rng) {
   QC const RenderParams* p = s->p;
   v->at = VERTEX_NONE;
   v->null_boundary = 0;
   v->scatterable = 0;
   v->d = w->d;
-  if (w->steps >= PATH_SAFETY_ITERATIONS) return WALK_SAFETY;
-  w->steps += 1;
-  Hit h;
-  int hit = bvh_intersect(s->nodes, s->tris, w->o, w->d, Q_BIG, &h);
-  w->rays += 1;
+  if (hit == WALK_EXTEND_SAFETY) return WALK_SAFETY;
 #if QF_MEDIA
   if (w->med >= 0) {
     QG const Medium* m = &s->media[w->med];
@@ -186,6 +194,15 @@ QFN int walk_step(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) {
   v->scatterable = 1;
   int stop = walk_depth_event(walk_depth(p, w, rng));
   return stop >= 0 ? stop : WALK_SURFACE;
+}
+
+/* Advances the path to its next event and says what it was (WALK_*). At a
+ * volume event w.T does not yet hold the event's free-flight weight (v.ff);
+ * walk_scatter applies it with the phase sample. */
+QFN int walk_step(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) {
+  Hit h;
+  int hit = walk_extend(s, w, &h);
+  return walk_after_hit(s, w, v, hit, h, rng);
 }
 
 /* Scatters the path at the event walk_step just returned (WALK_SURFACE or
