@@ -105,6 +105,20 @@ foreach(layer ${TEST_LAYERS})
   endif()
 endforeach()
 
+# The path tracer's render tests once more through the wavefront kernels
+# (kernels/path_wavefront.cl; QUASAR_PT_KERNEL, host/render/render_options.h),
+# as "wavefront:<test>", label render.
+set(WAVEFRONT_TESTS "PathTracer.*:AdSlab.PathTraced*:ErrorBudget.NoiseEstimateMatchesMeasuredError"
+    ":ErrorBudget.TruncationMeterClosesTheGapOfACap:ErrorBudget.TargetErrorStopsAtTheFirstPassThatReachesIt"
+    ":Extremes.AlbedoNearOneLongPaths:Extremes.HugeGroundPlaneKeepsTheShadow:EnvironmentLight.WhiteFurnaceBox"
+    ":SpotLight.OverLambertianPlane:MitsubaImport.*MatchesMitsuba"
+    ":GltfRender.TwinMatchesMitsuba:Production.CheckpointResumeIsBitIdenticalPathTracer"
+    ":AnalyticRender.ExactLampMatchesIcosphereLamp")
+string(REPLACE ";" "" WAVEFRONT_TESTS "${WAVEFRONT_TESTS}")
+gtest_discover_tests(test_render TEST_PREFIX "wavefront:" TEST_FILTER "${WAVEFRONT_TESTS}"
+                     PROPERTIES LABELS render ENVIRONMENT QUASAR_PT_KERNEL=wavefront DISCOVERY_TIMEOUT 120
+                     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
 # Benchmarks are programs, not tests; scripts/bench-*.sh run them.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${BENCH_SOURCES})

@@ -291,13 +291,9 @@ typedef struct {
 
 QFN PtPixel pt_pixel_start(void) {
   PtPixel q;
-  q.sum = v3s(0.0f);
-  q.sum_e = v3s(0.0f);
-  q.sum_cut = v3s(0.0f);
-  for (int k = 0; k < 3; ++k) q.sum_s[k] = v3s(0.0f);
-  q.nbad = 0;
-  q.nsafety = 0;
-  q.rays = 0;
+  q.sum = q.sum_e = q.sum_cut = v3s(0.0f);
+  q.sum_s[0] = q.sum_s[1] = q.sum_s[2] = q.sum;
+  q.nbad = q.nsafety = q.rays = 0;
   return q;
 }
 
