@@ -30,6 +30,7 @@ void JobProgress::header(const Scene& scene, const Renderer& r, const ClContext&
                  scene.triangle_count(), method_name(o_.method));
     if (o_.method != Method::PathTrace) std::fprintf(stderr, " bdd %d", o_.bdd);
     if (o_.max_depth > 0) std::fprintf(stderr, ", max_depth %d (a cap: the meter reports what it cuts)", o_.max_depth);
+    if (!r.pt_kernel_used().empty()) std::fprintf(stderr, ", pt kernel %s", r.pt_kernel_used().c_str());
     std::fprintf(stderr, ", device %s, BVH %d-wide (%s)", dev.name.c_str(), r.bvh_choice().width,
                  r.bvh_choice().reason.c_str());
     if (Comm::distributed()) std::fprintf(stderr, " (rank 0 of %d)", Comm::size());
@@ -46,6 +47,9 @@ void JobProgress::header(const Scene& scene, const Renderer& r, const ClContext&
     std::fprintf(stderr, "stats: BVH %d-wide (%s): %zu nodes of %zu bytes, depth %d, %zu primitives\n", bvh.width,
                  r.bvh_choice().reason.c_str(), bvh.width == 8 ? bvh.nodes8.size() : bvh.nodes.size(),
                  bvh.width == 8 ? sizeof(BvhNode8) : sizeof(BvhNode), bvh.depth, bvh.tris.size());
+    if (!r.pt_kernel_used().empty())
+      std::fprintf(stderr, "stats: path tracer kernels: %s%s%s\n", r.pt_kernel_used().c_str(),
+                   r.pt_kernel_note().empty() ? "" : " (", r.pt_kernel_note().empty() ? "" : (r.pt_kernel_note() + ")").c_str());
     for (auto& b : r.builds())
       std::fprintf(stderr, "stats: program options \"%s\": %s in %.1f ms\n", b.options.c_str(),
                    b.from_cache ? "from cache" : "compiled", b.ms);
