@@ -107,7 +107,8 @@ endforeach()
 
 # The path tracer's render tests once more through the wavefront kernels
 # (kernels/path_wavefront.cl; QUASAR_PT_KERNEL, host/render/render_options.h),
-# as "wavefront:<test>", label render.
+# as "wavefront:<test>", label render (1 640 s of test time on the
+# loaded 2-core machine of 2026-12-23; `ctest -E "^wavefront:"` leaves them out).
 set(WAVEFRONT_TESTS "PathTracer.*:AdSlab.PathTraced*:ErrorBudget.NoiseEstimateMatchesMeasuredError"
     ":ErrorBudget.TruncationMeterClosesTheGapOfACap:ErrorBudget.TargetErrorStopsAtTheFirstPassThatReachesIt"
     ":Extremes.AlbedoNearOneLongPaths:Extremes.HugeGroundPlaneKeepsTheShadow:EnvironmentLight.WhiteFurnaceBox"

@@ -10,7 +10,7 @@
  *       wf_shade    over the queue     walk_after_hit, pt_vertex: emission, light
  *                                      sample (its shadow ray deferred), scattering;
  *                                      queues the path again, its shadow ray, or its end
- *       wf_shadow   over shadow rays   occlusion, pt_shadow_resolve
+ *       wf_shadow   over shadow rays   walk_shadow (occlusion), pt_shadow_resolve
  *       wf_finish   over ended paths   the sample into the pixel's sums; the next
  *                                      sample's camera ray, or the pixel's output
  *
@@ -115,11 +115,12 @@ __kernel void wf_shadow(SCENE_VIEW_ARGS, __global WfPath* paths, __global const 
                         __global const int* queue, int n) {
   int j = get_global_id(0);
   if (j >= n) return;
+  SceneView s = SCENE_VIEW_FROM_ARGS();
   int id = queue[j];
   PtShadow sh = shadows[id];
-  int occluded = bvh_occluded(nodes, tris, sh.n.o, sh.n.d, sh.n.dist);
+  vec3 tr = walk_shadow(&s, sh.n.o, sh.n.d, sh.n.dist, sh.n.med);
   PtEstimate e = paths[id].e;
-  pt_shadow_resolve(&e, &sh, v3s(occluded ? 0.0f : 1.0f));
+  pt_shadow_resolve(&e, &sh, tr);
   paths[id].e = e;
 }
 
