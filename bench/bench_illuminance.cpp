@@ -42,7 +42,7 @@ int main(int argc, char** argv) {
   }
   ClContext cl(select_device(""));
   DeviceScene dev(scene, cl);
-  cl::Program prog = cl.build("photon_trace.cl", program_options(dev.features & ~FEAT_QS, false));
+  cl::Program prog = cl.build("photon_trace.cl", program_options(dev.features & ~FEAT_QS, false, dev.bvh_width));
   cl::Kernel k(prog, "photon_trace");
   const long long cap = kPhotonsStoredPerEmitted * photons;
   cl::Buffer params_buf = cl.buffer("render parameters", sizeof(RenderParams), nullptr, CL_MEM_READ_ONLY);

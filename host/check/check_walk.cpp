@@ -143,7 +143,7 @@ CheckResult check_walk(const DeviceInfo& dev, const CheckOptions&) {
 
     // Device.
     cl::Program prog =
-        ctx.build("walk_test.cl", program_options(sc.features, false) + " -cl-fp32-correctly-rounded-divide-sqrt");
+        ctx.build("walk_test.cl", program_options(sc.features, false, ds.bvh_width) + " -cl-fp32-correctly-rounded-divide-sqrt");
     cl::Kernel k(prog, "walk_probe_paths");
     cl::Buffer params = ctx.buffer_from("params", std::vector<RenderParams>{p});
     cl::Buffer bray = ctx.buffer_from("rays", rays);

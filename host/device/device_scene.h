@@ -49,6 +49,8 @@ inline cl::NDRange global_size(long long n, size_t local) {
 
 // The program options for a scene's feature mask and tree:
 // "-DQUASAR_FEATURES=0x.. -DQUASAR_BVH_WIDTH=4|8 [-cl-fast-relaxed-math]".
-std::string program_options(uint32_t features, bool fast_math, int bvh_width = 4);
+// bvh_width has no default on purpose: a program that reads a DeviceScene's
+// buffers must be built for its DeviceScene::bvh_width.
+std::string program_options(uint32_t features, bool fast_math, int bvh_width);
 
 }  // namespace quasar
