@@ -59,24 +59,31 @@ void CanonicalOrder::compute(const std::vector<Photon>& photons, long long paths
   // at the end of path p; the ranks within a path depend on the timing until
   // the paths are sorted by event below.
   start_.assign((size_t)paths + 1, 0u);
+  // The first read of the records also keeps each one's (path, event) in 8
+  // bytes, which the scatter and the sort by event read instead.
+  key_.resize((size_t)n);
   uint32_t* start = start_.data();
+  uint64_t* key = key_.data();
   blocks(n, [&](long long i) {
-    const unsigned path = (unsigned)photons[(size_t)i].flags;
+    const Photon& ph = photons[(size_t)i];
+    const unsigned path = (unsigned)ph.flags;
     if (path >= (unsigned long long)paths)
       throw std::invalid_argument("canonical photon order: photon " + std::to_string(i) + " has path index " +
                                   std::to_string(path) + ", the pass emitted " + std::to_string(paths));
+    key[i] = (uint64_t)path << 32 | event_of(ph);
     __atomic_fetch_add(&start[path + 1], 1u, __ATOMIC_RELAXED);
   });
   for (long long p = 1; p <= paths; ++p) start[p] += start[p - 1];
   uint32_t* order = order_.data();
   blocks(n, [&](long long i) {
-    const unsigned path = (unsigned)photons[(size_t)i].flags;
-    order[__atomic_fetch_add(&start[path], 1u, __ATOMIC_RELAXED)] = (uint32_t)i;
+    order[__atomic_fetch_add(&start[key[i] >> 32], 1u, __ATOMIC_RELAXED)] = (uint32_t)i;
   });
   blocks(paths, [&](long long p) {
     const uint32_t b = p == 0 ? 0u : start[p - 1], e = start[p];
     if (e - b < 2) return;
-    std::sort(order + b, order + e, [&](uint32_t x, uint32_t y) { return before_in_path(photons[x], photons[y]); });
+    std::sort(order + b, order + e, [&](uint32_t x, uint32_t y) {
+      return key[x] != key[y] ? key[x] < key[y] : before_in_path(photons[x], photons[y]);
+    });
   });
 }
 

@@ -39,10 +39,11 @@ class CanonicalOrder {
   void group_by_tag(const std::vector<Photon>& photons);
   int tag_start(int t) const { return tag_start_[t]; }
   // Bytes held per photon and per path (of capacity).
-  static constexpr long long kBytesPerPhoton = 2 * sizeof(uint32_t), kBytesPerPath = sizeof(uint32_t);
+  static constexpr long long kBytesPerPhoton = 2 * sizeof(uint32_t) + sizeof(uint64_t), kBytesPerPath = sizeof(uint32_t);
 
  private:
   std::vector<uint32_t> order_, grouped_, start_;
+  std::vector<uint64_t> key_;  // (path, event) of each record
   int tag_start_[4] = {0, 0, 0, 0};
 };
 
