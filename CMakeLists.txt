@@ -105,16 +105,15 @@ foreach(layer ${TEST_LAYERS})
   endif()
 endforeach()
 
-# The path tracer's render tests once more through the wavefront kernels
-# (kernels/path_wavefront.cl; QUASAR_PT_KERNEL, host/render/render_options.h),
-# as "wavefront:<test>", label render (1 640 s of test time on the
-# loaded 2-core machine of 2026-12-23; `ctest -E "^wavefront:"` leaves them out).
-set(WAVEFRONT_TESTS "PathTracer.*:AdSlab.PathTraced*:ErrorBudget.NoiseEstimateMatchesMeasuredError"
-    ":ErrorBudget.TruncationMeterClosesTheGapOfACap:ErrorBudget.TargetErrorStopsAtTheFirstPassThatReachesIt"
-    ":Extremes.AlbedoNearOneLongPaths:Extremes.HugeGroundPlaneKeepsTheShadow:EnvironmentLight.WhiteFurnaceBox"
-    ":SpotLight.OverLambertianPlane:MitsubaImport.*MatchesMitsuba"
-    ":GltfRender.TwinMatchesMitsuba:Production.CheckpointResumeIsBitIdenticalPathTracer"
-    ":AnalyticRender.ExactLampMatchesIcosphereLamp")
+# A few of the path tracer's render tests once more through the wavefront
+# kernels (kernels/path_wavefront.cl; QUASAR_PT_KERNEL, host/render/render_options.h),
+# as "wavefront:<test>", label render: furnaces, an environment and a spot
+# light, the Cornell box and rough glass against Mitsuba, the checkpoint bit-identity. The rest need
+# not run twice: PathWavefront.* checks that the wavefront image equals the
+# megakernel's bit for bit (all 24 path-tracer tests through it took 1 640 s
+# of test time on the loaded 2-core machine, beyond CI's budget).
+set(WAVEFRONT_TESTS "PathTracer.WhiteFurnace:EnvironmentLight.WhiteFurnaceBox:SpotLight.OverLambertianPlane"
+    ":MitsubaImport.CornellMatchesMitsuba:MitsubaImport.RoughDielectricBoxMatchesMitsuba:Production.CheckpointResumeIsBitIdenticalPathTracer")
 string(REPLACE ";" "" WAVEFRONT_TESTS "${WAVEFRONT_TESTS}")
 gtest_discover_tests(test_render TEST_PREFIX "wavefront:" TEST_FILTER "${WAVEFRONT_TESTS}"
                      PROPERTIES LABELS render ENVIRONMENT QUASAR_PT_KERNEL=wavefront DISCOVERY_TIMEOUT 120
