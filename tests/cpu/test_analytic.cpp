@@ -3,7 +3,8 @@
 // maths: ray/sphere and ray/disk hits against a double-precision reference
 // computed from the same float inputs (random, grazing and surface-spawned
 // rays, radii 1e-4 .. 1e6, centres at 0 and near 1e5), no self-intersection
-// of spawned rays, the BVH's leaves dispatching on the record's kind, the
+// of spawned rays, no root at ~0 taken from an origin on the surface without
+// an offset (only the roots' error bounds keep it out), the BVH's leaves dispatching on the record's kind, the
 // sphere light's cone sampling (pdf, a chi-square of its directions, the
 // irradiance inside and outside), disk lights, photon emission, and the
 // loader's keys and errors.
@@ -220,6 +221,62 @@ TEST(AnalyticSphere, SpawnedRaysDoNotSelfIntersect) {
     EXPECT_EQ(lost, 0) << "r " << sc.r;
     EXPECT_LT(worst_chord, 1e-6) << "r " << sc.r;
   }
+}
+
+// Rays that start on the sphere within rounding, with no spawn offset (a ray
+// leaving another surface that touches the sphere, or a hit point reused as
+// an origin): one root lies at ~0 and its computed value has either sign, so
+// only the error-bound test (t > e, sphere_intersect) keeps it out. Outward
+// rays must miss; inward rays must reach the far side at the double
+// chord, never the root at ~0. Large and far spheres have the largest
+// absolute rounding of t (ulps of |oc| and of |c|).
+TEST(AnalyticSphere, RootAtZeroOfAnUnoffsetOriginIsNotTaken) {
+  std::mt19937 g(chi2::seed(37));
+  std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+  int total = 0;
+  for (const SphereCase& sc : sphere_cases()) {
+    TriVerts rec = sphere_rec(sc.c, sc.r);
+    int self = 0, lost = 0, tried = 0;
+    for (int i = 0; i < 20000; ++i) {
+      vec3 o = vmadd(sc.c, random_unit(g), sc.r * (2.0f + 10.0f * u01(g)));
+      vec3 d = vnormalize(vsub(vmadd(sc.c, random_unit(g), 0.9f * sc.r * u01(g)), o));
+      float t;
+      if (!sphere_intersect(o, d, &rec, Q_BIG, &t)) continue;
+      vec3 n;
+      float err;
+      vec3 p = sphere_hit_point(&rec, o, d, t, &n, &err);
+      Frame f = frame_from(n);
+      float c = 0.01f + 0.99f * u01(g); /* away from grazing: the far root is then well conditioned */
+      float s = std::sqrt(std::max(0.0f, 1.0f - c * c)), phi = 6.2831853f * u01(g);
+      vec3 wl = v3(s * std::cos(phi), s * std::sin(phi), c);
+      vec3 out = frame_to_world(f, wl), in = frame_to_world(f, v3(wl.x, wl.y, -wl.z));
+      // Only origins on the surface within the rounding of cc (side 0): one
+      // off it by more (the float grid near a far centre) is really outside
+      // or inside, and a root at a small distance is then a true hit.
+      float ft0, fe0, ft1, fe1;
+      int side;
+      if (!sphere_roots(p, in, sc.c, sc.r, &ft0, &fe0, &ft1, &fe1, &side) || side != 0) continue;
+      ++tried;
+      float th;
+      if (sphere_intersect(p, out, &rec, Q_BIG, &th)) ++self;
+      if (!sphere_intersect(p, in, &rec, Q_BIG, &th)) {
+        ++lost;
+        continue;
+      }
+      double t0, t1, gap;
+      if (!ref_roots(p, in, sc.c, sc.r, &t0, &t1, &gap)) {
+        ++lost;
+        continue;
+      }
+      if (th < 0.5 * t1) ++self;  // the far root is 2 r cos away, ~0 is not it
+    }
+    std::printf("  unoffset origins on r %g at |c| %g: %d ray pairs, %d roots at ~0 taken, %d inward rays lost\n",
+                sc.r, vlen(sc.c), tried, self, lost);
+    total += tried;
+    EXPECT_EQ(self, 0) << "r " << sc.r;
+    EXPECT_EQ(lost, 0) << "r " << sc.r;
+  }
+  EXPECT_GT(total, 50000) << "too few origins within rounding of the surface to test";
 }
 
 // Disks: the plane distance and the radius test against double, hit points on
