@@ -16,11 +16,16 @@
 #define SHADOW_RAY_SHORTEN 1e-4f
 
 /* Next-event estimation at a surface point with BSDF b in local frame f,
- * returning f * Li * cos / pdf with the MIS weight against BSDF sampling.
+ * returning f * Li * cos / pdf over the BSDF parts `parts`. The parts in
+ * mis_parts take the MIS weight (power heuristic) against BSDF sampling, the
+ * walk's choice among all parts (pdf over all parts, as the BSDF-sampled hit
+ * of an emitter weighs itself); the other parts of `parts`, whose light no
+ * BSDF-sampled ray collects, weight 1. Each direction's weights then sum to
+ * one over the two strategies, so each path is counted once.
  * med: the medium the point is in (-1 vacuum); with media the shadow ray
  * carries the transmittance through index-matched boundaries (medium.h). */
-QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
-                    int use_mis, int med, Rng* rng, int* rays) {
+QFN vec3 nee_direct_mis(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
+                        int mis_parts, int med, Rng* rng, int* rays) {
   float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
   LightSample ls;
   if (!light_sample(s, sh->p, u0, u1, u2, &ls)) return v3s(0.0f);
@@ -30,8 +35,11 @@ QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Fra
   if (!(wi_l.z > 0.0f) && !(bsdf_rough_dielectric(b) && wi_l.z < 0.0f)) return v3s(0.0f);
   if ((vdot(ls.wi, sh->ng) > 0.0f) != (wi_l.z > 0.0f)) return v3s(0.0f);
   /* Radiance: (eta_o / eta_i)^2 across a transmission (bsdf.h). */
-  vec3 fv = vscale(bsdf_eval(b, wo_l, wi_l, parts), bsdf_radiance_scale(b, wo_l, wi_l));
-  if (vmaxc(fv) <= 0.0f) return v3s(0.0f);
+  float scale = bsdf_radiance_scale(b, wo_l, wi_l);
+  int shared = parts & mis_parts, alone = parts & ~mis_parts;
+  vec3 fv_shared = shared ? vscale(bsdf_eval(b, wo_l, wi_l, shared), scale) : v3s(0.0f);
+  vec3 fv_alone = alone ? vscale(bsdf_eval(b, wo_l, wi_l, alone), scale) : v3s(0.0f);
+  if (vmaxc(vadd(fv_shared, fv_alone)) <= 0.0f) return v3s(0.0f);
   vec3 o = spawn_ray_origin(s, sh, ls.wi);
   *rays += 1; /* one shadow ray (through media: one per call, whatever its segments) */
 #if QF_MEDIA
@@ -41,9 +49,16 @@ QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Fra
   if (!(vmaxc(tr) > 0.0f)) return v3s(0.0f);
   float w = 1.0f;
   QG const Light* l = &s->lights[ls.light];
-  if (use_mis && !ls.delta && !(l->flags & LIGHT_INVISIBLE))
+  if (shared && !ls.delta && !(l->flags & LIGHT_INVISIBLE))
     w = mis_power(ls.pdf, bsdf_pdf(b, wo_l, wi_l, PART_DIFFUSE | PART_LOBE | PART_SPEC));
-  return vscale(vmul(vmul(fv, ls.li), tr), fabs(wi_l.z) * w);
+  vec3 fv = vadd(vscale(fv_shared, w), fv_alone);
+  return vscale(vmul(vmul(fv, ls.li), tr), fabs(wi_l.z));
+}
+
+/* Next-event estimation over `parts`, all of them under MIS (use_mis) or none. */
+QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
+                    int use_mis, int med, Rng* rng, int* rays) {
+  return nee_direct_mis(s, sh, b, f, wo_l, parts, use_mis ? parts : 0, med, rng, rays);
 }
 
 /* Next-event estimation at a volume point x in medium med, the ray arriving

@@ -9,8 +9,20 @@
  * when the ray escapes) is added only when every event before it was purely
  * specular (the walk's `specular` flag: an event, not a vertex, so the lamp
  * seen in the mirror part of a diffuse-and-mirror surface counts); all other
- * light from emitters arrives through E0 at a
- * vertex (next-event estimation, without MIS, so each path is counted once).
+ * light from emitters arrives through E0 at a vertex.
+ *
+ * E0's direct part (unless photons carry it, --photon-direct) is estimated at
+ * a vertex by two strategies under MIS (power heuristic, as the path tracer):
+ * next-event estimation over the parts E0's rule selects, and the scattering
+ * the walk samples there: an emitter (or the environment) the next ray
+ * reaches, after a sampled part that E0's rule selects, adds its share to the
+ * direct layer. Light reached after a part the rule leaves out belongs to
+ * other components at other vertices (photons), so it adds nothing, and the
+ * next-event estimate of each direction and part weighs itself with the
+ * complement of the share the sampled ray would take: each path is counted
+ * once. At the path's last vertex (its Fd scattering would exceed BDD) the
+ * sampled ray is traced once more for the emitter it reaches
+ * (PHOTON_MIS_LAST_RAY; docs/method-notes.md gives the figures that chose it).
  *
  * Media (QF_MEDIA, method.md section 5): the camera path samples free flights
  * (medium.h); a volume scattering event is a vertex with F = p_g, truly
@@ -131,13 +143,23 @@ QFN void camera_plane_after(const SurfaceHit* sh, vec3 d, int med, int* has_plan
 /* The one part of a phase function, for rule_parts at volume events. */
 #define PHASE_PART 1
 
+/* 1: at the last vertex the sampled scattering is traced one ray further for
+ * the emitter it reaches, so E0's direct part is under MIS there too; 0: the
+ * path stops there and next-event estimation takes the direct light alone
+ * (weight 1) for the parts whose scattering would end the path. */
+#ifndef PHOTON_MIS_LAST_RAY
+#define PHOTON_MIS_LAST_RAY 1
+#endif
+
 /* The camera rules at a volume event of the walk (method.md section 5): the
  * phase function is all Fd or all Fs; E0 by next-event estimation (unless
- * photons carry direct light) and the volume photons of each tag the rule
- * selects. T: the path's throughput before the event's free-flight weight. */
-QFN void camera_volume_vertex(const SceneView* s, QG const Photon* ph, const PathVertex* v, vec3 T, int med,
-                              VertexRule rule, int is_fs, int has_plane, vec3 plane_p, vec3 plane_n, Rng* rng,
-                              Layers* dst) {
+ * photons carry direct light; under MIS against phase sampling when mis) and
+ * the volume photons of each tag the rule selects. T: the path's throughput
+ * before the event's free-flight weight. Returns 1 if it estimated E0's
+ * direct part by next-event estimation. */
+QFN int camera_volume_vertex(const SceneView* s, QG const Photon* ph, const PathVertex* v, vec3 T, int med,
+                             VertexRule rule, int is_fs, int mis, int has_plane, vec3 plane_p, vec3 plane_n, Rng* rng,
+                             Layers* dst) {
   QC const RenderParams* p = s->p;
   QG const Medium* m = &s->media[med];
   vec3 x = v->p, wo = vneg(v->d);
@@ -149,9 +171,10 @@ QFN void camera_volume_vertex(const SceneView* s, QG const Photon* ph, const Pat
   take[TAG_EQC] = rule_parts(rule.eqc, fd, fs) != 0;
   take[TAG_ED] = rule_parts(rule.ed, fd, fs) != 0;
   vec3 Tv = vmul(T, v->ff.tr_pdf); /* for the photon estimate, which holds sigma_s */
-  if (take[TAG_E0] && !(p->flags & PARAM_PHOTON_DIRECT))
+  int nee = take[TAG_E0] && !(p->flags & PARAM_PHOTON_DIRECT);
+  if (nee)
     dst->v[LAYER_DIRECT] =
-        vadd(dst->v[LAYER_DIRECT], vmul(vmul(T, v->ff.weight), nee_volume(s, x, v->d, med, 0, rng)));
+        vadd(dst->v[LAYER_DIRECT], vmul(vmul(T, v->ff.weight), nee_volume(s, x, v->d, med, mis, rng)));
   vec3 acc[3], acc_h[3]; /* acc_h: the same gathers at radius r / 2 */
   if (p->tag_start[0] < 0) {
     volume_gather2(ph, p->photon_count, x, wo, m->g, p->radius, take, acc, acc_h); /* one tree, all tags */
@@ -181,6 +204,7 @@ QFN void camera_volume_vertex(const SceneView* s, QG const Photon* ph, const Pat
   dst->v[LAYER_ED] = vadd(dst->v[LAYER_ED], vmul(Tv, acc[TAG_ED]));
   dst->v[LAYER_BIAS] = vadd(dst->v[LAYER_BIAS], vsub(vmul(Tv, vadd(vadd(acc[0], acc[1]), acc[2])),
                                                      vmul(Tv_half, vadd(vadd(acc_h[0], acc_h[1]), acc_h[2]))));
+  return nee;
 }
 
 /* One camera path of the photon methods; adds its layers into *out. Light
@@ -202,26 +226,45 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
    * the unit normal facing away from the medium (no plane yet: has_plane 0). */
   int has_plane = 0;
   vec3 plane_p = v3s(0.0f), plane_n = v3s(0.0f);
+  /* MIS of E0's direct part: the solid-angle pdf of the scattering just
+   * sampled (all parts, as nee_direct_mis weighs) when an emitter the ray
+   * reaches is direct light of the last vertex's E0, else 0; mis_p that vertex. */
+  float mis_pdf = 0.0f;
+  vec3 mis_p = o;
+  int last_ray = 0; /* 1: the path has ended, its last sampled ray only looks for an emitter */
   PathState w = walk_camera_start(s, o, d);
   PathVertex v;
   for (;;) {
     int ev = walk_step(s, &w, &v, rng);
     /* Emission after purely specular events only (w.specular): a mirror part
      * sampled at a diffuse-and-mirror vertex is such an event, though the
-     * vertex has cleared `first` (method.md section 3). */
-    if (v.at == VERTEX_SURFACE && v.sh.light >= 0 && w.specular) {
+     * vertex has cleared `first` (method.md section 3); after a vertex, the
+     * sampled ray's MIS share of the vertex's direct light. */
+    if (v.at == VERTEX_SURFACE && v.sh.light >= 0) {
       Layers* dst_in = v.cut_in ? &past_cap : out;
-      dst_in->v[LAYER_EMIT] = vadd(dst_in->v[LAYER_EMIT], vmul(v.T_in, v.Le));
+      if (w.specular) {
+        dst_in->v[LAYER_EMIT] = vadd(dst_in->v[LAYER_EMIT], vmul(v.T_in, v.Le));
+      } else if (mis_pdf > 0.0f) {
+        float wb = mis_power(mis_pdf, light_pdf(s, v.sh.light, v.sh.prim, mis_p, v.sh.p, v.sh.ng));
+        dst_in->v[LAYER_DIRECT] = vadd(dst_in->v[LAYER_DIRECT], vscale(vmul(v.T_in, v.Le), wb));
+      }
     }
 #if QF_ENVIRONMENT_LIGHT
     /* The environment is an emitter like the others: seen directly or
      * through purely specular events only; after a vertex its light arrives
-     * by E0 (next-event estimation, or environment photons). */
-    if (ev == WALK_ESCAPED && w.specular && environment_index(s) >= 0) {
+     * by E0 (next-event estimation with the sampled ray's MIS share, or
+     * environment photons). */
+    if (ev == WALK_ESCAPED && environment_index(s) >= 0 && (w.specular || mis_pdf > 0.0f)) {
+      int env = environment_index(s);
       Layers* dst_in = w.cut ? &past_cap : out;
-      dst_in->v[LAYER_EMIT] = vadd(dst_in->v[LAYER_EMIT], vmul(w.T, v3ga(s->lights[environment_index(s)].value)));
+      vec3 Le = vmul(w.T, v3ga(s->lights[env].value));
+      if (w.specular)
+        dst_in->v[LAYER_EMIT] = vadd(dst_in->v[LAYER_EMIT], Le);
+      else
+        dst_in->v[LAYER_DIRECT] = vadd(dst_in->v[LAYER_DIRECT], vscale(Le, mis_power(mis_pdf, environment_pdf(s, env))));
     }
 #endif
+    if (last_ray && ev != WALK_CROSSED) break;
     if (ev == WALK_CROSSED) {
       /* A medium's boundary; not a transparent sensor within a medium. */
       if (s->shade[v.sh.prim].medium >= 0) camera_plane_after(&v.sh, w.d, w.med, &has_plane, &plane_p, &plane_n);
@@ -232,19 +275,28 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
       break;
     }
     Layers* dst = w.cut ? &past_cap : out;
+    mis_pdf = 0.0f;
+    mis_p = v.p;
     if (ev == WALK_VOLUME) {
       int is_fs = medium_is_fs(&s->media[w.med], p->method);
-      camera_volume_vertex(s, ph, &v, w.T, w.med, camera_rule(p->variant, p->bdd, first, nd), is_fs, has_plane,
-                           plane_p, plane_n, rng, dst);
+      /* The phase sample is followed (at the last vertex, one ray further). */
+      int mis = PHOTON_MIS_LAST_RAY || is_fs || nd < p->bdd;
+      int nee = camera_volume_vertex(s, ph, &v, w.T, w.med, camera_rule(p->variant, p->bdd, first, nd), is_fs, mis,
+                                     has_plane, plane_p, plane_n, rng, dst);
       first = 0;
       if (!walk_scatter(s, &w, &v, rng)) break;
+      if (nee && mis) mis_pdf = hg_eval(s->media[w.med].g, vdot(v.d, w.d));
       if (!is_fs) {
         nd += 1;
-        if (nd > p->bdd) break;
+        if (nd > p->bdd) {
+          if (!(mis_pdf > 0.0f)) break;
+          last_ray = 1;
+        }
       }
       continue;
     }
     int fs_parts = 0, fd_parts = 0;
+    int mis_parts = 0; /* the parts whose sampled ray takes an MIS share of the direct light */
     if (!bsdf_smooth_dielectric(&v.b)) {
       int present = (bsdf_part_albedo(&v.b, PART_DIFFUSE) > 0.0f ? PART_DIFFUSE : 0) |
                     (bsdf_part_albedo(&v.b, PART_LOBE) > 0.0f ? PART_LOBE : 0);
@@ -254,18 +306,27 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
     if (fs_parts | fd_parts) {
       VertexRule rule = camera_rule(p->variant, p->bdd, first, nd);
       int parts_e0 = rule_parts(rule.e0, fd_parts, fs_parts);
-      if (parts_e0 && !photon_direct)
-        dst->v[LAYER_DIRECT] = vadd(dst->v[LAYER_DIRECT],
-                                    vmul(w.T, nee_direct(s, &v.sh, &v.b, v.f, v.wo_l, parts_e0, 0, w.med, rng, &rays)));
+      if (parts_e0 && !photon_direct) {
+        /* The parts whose sampled ray is followed: all of them, or (no last
+         * ray) those whose scattering does not end the path. */
+        mis_parts = parts_e0 & (PHOTON_MIS_LAST_RAY || nd < p->bdd ? (fs_parts | fd_parts) : fs_parts);
+        dst->v[LAYER_DIRECT] =
+            vadd(dst->v[LAYER_DIRECT],
+                 vmul(w.T, nee_direct_mis(s, &v.sh, &v.b, v.f, v.wo_l, parts_e0, mis_parts, w.med, rng, &rays)));
+      }
       gather_photons(s, ph, &v.sh, &v.b, v.f, v.wo_l, parts_e0, rule_parts(rule.eqc, fd_parts, fs_parts),
                      rule_parts(rule.ed, fd_parts, fs_parts), w.T, dst);
       first = 0;
     }
     /* Scatter: S, Fs or Fd chosen by albedo; Fd spends one unit of BDD. */
     if (!walk_scatter(s, &w, &v, rng)) break;
+    if (v.bs.part & mis_parts) mis_pdf = bsdf_pdf(&v.b, v.wo_l, v.bs.wi, PART_DIFFUSE | PART_LOBE | PART_SPEC);
     if (v.bs.part != PART_SPEC && !(v.bs.part & fs_parts)) {
       nd += 1;
-      if (nd > p->bdd) break;
+      if (nd > p->bdd) {
+        if (!(mis_pdf > 0.0f)) break;
+        last_ray = 1; /* traced for its emitter only */
+      }
     }
     camera_plane_after(&v.sh, w.d, w.med, &has_plane, &plane_p, &plane_n);
   }

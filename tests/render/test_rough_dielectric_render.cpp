@@ -11,10 +11,11 @@
 //    next-event estimation through the slab's top face from inside), the pane
 //    by next-event estimation through it from the camera's side and by
 //    photons gathered on either side of it; by the standard and the
-//    quasi-specular method. (At alpha 0.25 the gathers on the pane, whose
-//    transmitted peak is narrow, were heavy-tailed: bottom-row blocks read
-//    z -4.5 in both methods while an independent 4096-spp comparison of the
-//    pane's room showed no bias, block ratios 0.96-1.10.)
+//    quasi-specular method; at alpha 0.5 and at 0.25, where the pane's
+//    transmitted peak is narrow under the lamp: next-event estimation alone
+//    was heavy-tailed there (bottom-row blocks z -4.5 in both methods, no
+//    bias in an independent 4096-spp comparison); with E0's direct part
+//    under MIS against the sampled scattering (photon_integrator.h) it passes.
 #include <fstream>
 #include <sstream>
 
@@ -40,8 +41,9 @@ Scene glass_box(const std::string& materials, Edit edit) {
   return load_scene_from_string(j.dump(), scene_path("cornell_microfacet.json"), scene_path(""));
 }
 
-Scene slab_and_pane() {
-  return glass_box(R"({"frosted": {"dielectric": {"ior": 1.5, "alpha": 0.5}}})", [](nlohmann::json& j) {
+Scene slab_and_pane(double alpha) {
+  const std::string frosted = R"({"frosted": {"dielectric": {"ior": 1.5, "alpha": )" + std::to_string(alpha) + "}}}";
+  return glass_box(frosted, [](nlohmann::json& j) {
     nlohmann::json objs = nlohmann::json::array();
     for (const auto& o : j["objects"])
       if (o["name"] != "short_block" && o["name"] != "tall_block") objs.push_back(o);
@@ -73,13 +75,16 @@ TEST(RoughDielectricRender, PolishedFsAndFrostedFdGlassInQuasiSpecular) {
 }
 
 TEST(RoughDielectricRender, FloorLitThroughFrostedSlabAndPane) {
-  Scene scene = slab_and_pane();
-  ASSERT_EQ(material_named(scene, "frosted").qs_mask, 0);  // Fd
-  const PassSet ref = material_reference(scene, 1101);
-  expect_material_render_matches(scene, material_photon_options(Method::Standard, 1, 79), ref,
-                                 "frosted slab and pane standard bdd 1");
-  expect_material_render_matches(scene, material_photon_options(Method::QuasiSpecular, 2, 79), ref,
-                                 "frosted slab and pane qs bdd 2");
+  for (double alpha : {0.5, 0.25}) {
+    Scene scene = slab_and_pane(alpha);
+    ASSERT_EQ(material_named(scene, "frosted").qs_mask, 0);  // Fd
+    const PassSet ref = material_reference(scene, 1101);
+    const std::string a = " alpha " + std::to_string(alpha).substr(0, 4);
+    expect_material_render_matches(scene, material_photon_options(Method::Standard, 1, 79), ref,
+                                   "frosted slab and pane standard bdd 1" + a);
+    expect_material_render_matches(scene, material_photon_options(Method::QuasiSpecular, 2, 79), ref,
+                                   "frosted slab and pane qs bdd 2" + a);
+  }
 }
 
 }  // namespace quasar::test
