@@ -125,17 +125,18 @@ namespace {
 // A diffuse floor under a small downward lamp, with a slab of scattering
 // medium (index-matched, optical thickness 1.2 across, g = 0.5) between them:
 // light reaches the floor directly, through the slab, and scattered in it.
-Scene slab_scene(const char* phase) {
+// `boundary`: the slab's material (JSON), index-matched unless given.
+Scene slab_scene(const char* phase, const char* boundary = R"({"index_matched": true})") {
   char json[2048];
   std::snprintf(json, sizeof json, R"({
     "camera": {"position": [0, 0.9, -1.5], "look_at": [0, 0.25, 0], "fov": 45, "resolution": [32, 32]},
-    "materials": {"white": {"diffuse": [0.6, 0.6, 0.6]}, "black": {}, "boundary": {"index_matched": true}},
+    "materials": {"white": {"diffuse": [0.6, 0.6, 0.6]}, "black": {}, "boundary": %s},
     "objects": [{"shape": "quad", "center": [0, 0, 0], "u": [1, 0, 0], "v": [0, 0, -1], "material": "white"},
                 {"shape": "quad", "center": [0, 1.2, 0], "u": [0.2, 0, 0], "v": [0, 0, 0.2], "material": "black",
                  "emission": {"radiance": [20, 20, 20]}},
                 {"shape": "box", "min": [-0.5, 0.15, -0.5], "max": [0.5, 0.55, 0.5], "material": "boundary",
                  "medium": {"sigma_s": [3, 3, 3], "sigma_a": [0.3, 0.6, 1.2], "g": 0.5, "phase": "%s"}}]
-  })", phase);
+  })", boundary, phase);
   return load_scene_from_string(json, "slab.json", ".");
 }
 
@@ -182,6 +183,26 @@ RenderOptions slab_photon_options(Method m, int bdd) {
 }
 
 }  // namespace
+
+// The slab bounded by rough glass (GGX alpha 0.3: Fd) instead of an
+// index-matched boundary: camera paths, shadow rays (next-event estimation
+// from the floor and from inside the medium stops at the glass: light enters
+// only by sampled refraction, photons and the sampled ray's MIS share) and
+// photons refract through a rough interface into and out of the medium.
+TEST(Media, RoughGlassBoundingAMediumMatchesPathTracer) {
+  Scene scene = slab_scene("diffuse", R"({"dielectric": {"ior": 1.5, "alpha": 0.3}})");
+  RenderOptions pt;
+  pt.method = Method::PathTrace;
+  pt.seed = render_seed(1000);
+  pt.spp_per_pass = 256;
+  const PassSet ref = render_passes(scene, pt, 16, 32, 32, kReflected);
+  expect_finite(ref);
+  expect_matches_reference(render_passes(scene, slab_photon_options(Method::Standard, 1), 16, 32, 32, kReflected),
+                           ref, 0.02, "rough-glass slab standard bdd 1");
+  expect_matches_reference(
+      render_passes(scene, slab_photon_options(Method::QuasiSpecular, 2), 16, 32, 32, kReflected), ref, 0.02,
+      "rough-glass slab qs bdd 2");
+}
 
 // The standard method treats volume scattering as truly diffuse; BDD 0 ends
 // camera paths at their first volume or surface vertex, BDD 1 one later.
