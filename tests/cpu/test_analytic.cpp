@@ -95,6 +95,28 @@ std::vector<SphereCase> sphere_cases() {
   return cs;
 }
 
+// A point on the sphere where a random ray from outside (2 .. 12 r away)
+// hits it, with its normal and error bound; false if the ray missed.
+bool random_hit_point(std::mt19937& g, std::uniform_real_distribution<float>& u01, const SphereCase& sc,
+                      const TriVerts& rec, vec3* p, vec3* n, float* err) {
+  vec3 o = vmadd(sc.c, random_unit(g), sc.r * (2.0f + 10.0f * u01(g)));
+  vec3 d = vnormalize(vsub(vmadd(sc.c, random_unit(g), 0.9f * sc.r * u01(g)), o));
+  float t;
+  if (!sphere_intersect(o, d, &rec, Q_BIG, &t)) return false;
+  *p = sphere_hit_point(&rec, o, d, t, n, err);
+  return true;
+}
+
+// Unit directions at cos c from n, out of the sphere and mirrored into it
+// (the same local direction wl, its z negated).
+vec3 out_and_in(std::uniform_real_distribution<float>& u01, std::mt19937& g, vec3 n, float c, vec3* in, vec3* wl) {
+  Frame f = frame_from(n);
+  float s = std::sqrt(std::max(0.0f, 1.0f - c * c)), phi = 6.2831853f * u01(g);
+  *wl = v3(s * std::cos(phi), s * std::sin(phi), c);
+  *in = frame_to_world(f, v3(wl->x, wl->y, -wl->z));
+  return frame_to_world(f, *wl);
+}
+
 }  // namespace
 
 // Random rays from outside, aimed near the sphere (hits and misses, grazing
@@ -172,19 +194,12 @@ TEST(AnalyticSphere, SpawnedRaysDoNotSelfIntersect) {
     int self = 0, lost = 0, tried = 0;
     double worst_chord = 0.0;
     for (int i = 0; i < 20000; ++i) {
-      vec3 o = vmadd(sc.c, random_unit(g), sc.r * (2.0f + 10.0f * u01(g)));
-      vec3 d = vnormalize(vsub(vmadd(sc.c, random_unit(g), 0.9f * sc.r * u01(g)), o));
-      float t;
-      if (!sphere_intersect(o, d, &rec, Q_BIG, &t)) continue;
-      vec3 n;
+      vec3 p, n, wl, in;
       float err;
-      vec3 p = sphere_hit_point(&rec, o, d, t, &n, &err);
-      Frame f = frame_from(n);
+      if (!random_hit_point(g, u01, sc, rec, &p, &n, &err)) continue;
       // cos from the normal: uniform, and every 4th ray within 1e-3 .. 1e-2 of grazing.
       float c = (i % 4 == 0) ? 1e-3f + 9e-3f * u01(g) : u01(g);
-      float s = std::sqrt(std::max(0.0f, 1.0f - c * c)), phi = 6.2831853f * u01(g);
-      vec3 wl = v3(s * std::cos(phi), s * std::sin(phi), c);
-      vec3 out = frame_to_world(f, wl), in = frame_to_world(f, v3(wl.x, wl.y, -wl.z));
+      vec3 out = out_and_in(u01, g, n, c, &in, &wl);
       for (int side = 0; side < 2; ++side) {
         vec3 w = side ? in : out;
         vec3 so = offset_ray_origin_analytic(p, err, n, w);
@@ -238,18 +253,11 @@ TEST(AnalyticSphere, RootAtZeroOfAnUnoffsetOriginIsNotTaken) {
     TriVerts rec = sphere_rec(sc.c, sc.r);
     int self = 0, lost = 0, tried = 0;
     for (int i = 0; i < 20000; ++i) {
-      vec3 o = vmadd(sc.c, random_unit(g), sc.r * (2.0f + 10.0f * u01(g)));
-      vec3 d = vnormalize(vsub(vmadd(sc.c, random_unit(g), 0.9f * sc.r * u01(g)), o));
-      float t;
-      if (!sphere_intersect(o, d, &rec, Q_BIG, &t)) continue;
-      vec3 n;
+      vec3 p, n, wl, in;
       float err;
-      vec3 p = sphere_hit_point(&rec, o, d, t, &n, &err);
-      Frame f = frame_from(n);
+      if (!random_hit_point(g, u01, sc, rec, &p, &n, &err)) continue;
       float c = 0.01f + 0.99f * u01(g); /* away from grazing: the far root is then well conditioned */
-      float s = std::sqrt(std::max(0.0f, 1.0f - c * c)), phi = 6.2831853f * u01(g);
-      vec3 wl = v3(s * std::cos(phi), s * std::sin(phi), c);
-      vec3 out = frame_to_world(f, wl), in = frame_to_world(f, v3(wl.x, wl.y, -wl.z));
+      vec3 out = out_and_in(u01, g, n, c, &in, &wl);
       // Only origins on the surface within the rounding of cc (side 0): one
       // off it by more (the float grid near a far centre) is really outside
       // or inside, and a root at a small distance is then a true hit.
