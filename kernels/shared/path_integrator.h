@@ -78,16 +78,112 @@ QFN float nee_direct_mis(const SceneView* s, const Bsdf* b, vec3 wo_l, const Nee
 QFN vec3 nee_direct_value(const NeeSample* n, vec3 tr, float w) { return vscale(vmul(n->f_li, tr), n->cos_l * w); }
 
 /* Next-event estimation at a surface point with BSDF b in local frame f,
- * returning f * Li * cos / pdf with the MIS weight against BSDF sampling.
+ * returning f * Li * cos / pdf over the BSDF parts `parts`. The parts in
+ * mis_parts take the MIS weight (power heuristic) against BSDF sampling, the
+ * walk's choice among all parts (pdf over all parts, as the BSDF-sampled hit
+ * of an emitter weighs itself); the other parts of `parts`, whose light no
+ * BSDF-sampled ray collects, weight 1. Each direction's weights then sum to
+ * one over the two strategies, so each path is counted once.
  * med: the medium the point is in (-1 vacuum); with media the shadow ray
  * carries the transmittance through index-matched boundaries (medium.h). */
-QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
-                    int use_mis, int med, Rng* rng, int* rays) {
+/* Next-event estimation at a surface point, in three steps so that the
+ * wavefront tracer (kernels/path_wavefront.cl) can trace the shadow ray in a
+ * stage of its own: nee_direct_sample draws the light sample and builds the
+ * shadow ray, nee_direct_mis weighs it against BSDF sampling, and
+ * nee_direct_value is the estimate given the ray's transmittance.
+ *
+ * The estimate is f * Li * cos / pdf over the BSDF parts `parts`. The parts
+ * in mis_parts take the MIS weight (power heuristic) against BSDF sampling,
+ * the walk's choice among all parts (pdf over all parts, as the BSDF-sampled
+ * hit of an emitter weighs itself); the other parts of `parts`, whose light
+ * no BSDF-sampled ray collects (the photon methods' last vertex, method.md),
+ * weight 1. Each direction's weights then sum to one over the two
+ * strategies, so each path is counted once. */
+typedef struct {
+  vec3 o, d;      /* the shadow ray, o offset off the surface */
+  float dist;     /* its length */
+  int med;        /* the medium it starts in (-1 vacuum) */
+  vec3 f_li;      /* f * Li of the parts under MIS (radiance-scaled across a transmission) */
+  vec3 f_li_alone; /* f * Li of the parts that weight 1 */
+  int alone;      /* some parts weight 1 */
+  int mis;        /* some parts are under MIS */
+  float cos_l;    /* |cos| at the surface point */
+  vec3 wi_l;      /* toward the light, in the surface frame */
+  float pdf;      /* the light sample's solid-angle pdf */
+  int light;      /* and its light */
+  int delta;      /* a delta light: no MIS */
+} NeeSample;
+
+/* Draws the light sample at a surface point with BSDF b in local frame f
+ * (med: the medium the point is in, -1 vacuum) and counts a shadow ray in
+ * *rays. Returns 0 if it carries nothing (then no shadow ray is needed). */
+QFN int nee_direct_sample(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
+                          int mis_parts, int med, Rng* rng, int* rays, NeeSample* n) {
+  float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
+  LightSample ls;
+  if (!light_sample(s, sh->p, u0, u1, u2, &ls)) return 0;
+  vec3 wi_l = frame_to_local(f, ls.wi);
+  /* Above the surface, or below it through a rough dielectric's lobe; the
+   * shading and geometric normals must agree on the side. */
+  if (!(wi_l.z > 0.0f) && !(bsdf_rough_dielectric(b) && wi_l.z < 0.0f)) return 0;
+  if ((vdot(ls.wi, sh->ng) > 0.0f) != (wi_l.z > 0.0f)) return 0;
+  /* Radiance: (eta_o / eta_i)^2 across a transmission (bsdf.h). */
+  float scale = bsdf_radiance_scale(b, wo_l, wi_l);
+  int shared = parts & mis_parts, alone = parts & ~mis_parts;
+  vec3 fv = shared ? vscale(bsdf_eval(b, wo_l, wi_l, shared), scale) : v3s(0.0f);
+  vec3 fv_alone = alone ? vscale(bsdf_eval(b, wo_l, wi_l, alone), scale) : v3s(0.0f);
+  if (vmaxc(vadd(fv, fv_alone)) <= 0.0f) return 0;
+  n->o = spawn_ray_origin(s, sh, ls.wi);
+  *rays += 1; /* one shadow ray (through media: one per call, whatever its segments) */
+#if QF_MEDIA
+  if ((wi_l.z > 0.0f) != (wo_l.z > 0.0f)) med = medium_after(s, sh->prim, ls.wi, med); /* the far side's medium */
+#endif
+  n->d = ls.wi;
+  n->dist = ls.dist * (1.0f - SHADOW_RAY_SHORTEN);
+  n->med = med;
+  n->f_li = vmul(fv, ls.li);
+  n->f_li_alone = vmul(fv_alone, ls.li);
+  n->alone = alone != 0;
+  n->mis = shared != 0;
+  n->cos_l = fabs(wi_l.z);
+  n->wi_l = wi_l;
+  n->pdf = ls.pdf;
+  n->light = ls.light;
+  n->delta = ls.delta;
+  return 1;
+}
+
+/* The MIS weight of the light sample n's MIS parts against BSDF sampling. */
+QFN float nee_direct_mis(const SceneView* s, const Bsdf* b, vec3 wo_l, const NeeSample* n) {
+  QG const Light* l = &s->lights[n->light];
+  if (n->mis && !n->delta && !(l->flags & LIGHT_INVISIBLE))
+    return mis_power(n->pdf, bsdf_pdf(b, wo_l, n->wi_l, PART_DIFFUSE | PART_LOBE | PART_SPEC));
+  return 1.0f;
+}
+
+/* f * Li * tr * cos / pdf with MIS weight w on the MIS parts. */
+QFN vec3 nee_direct_value(const NeeSample* n, vec3 tr, float w) {
+  if (!n->alone) return vscale(vmul(n->f_li, tr), n->cos_l * w);
+  return vscale(vmul(vadd(vscale(n->f_li, w), n->f_li_alone), tr), n->cos_l);
+}
+
+/* Next-event estimation at a surface point with BSDF b in local frame f over
+ * `parts`, those in mis_parts under MIS (above). med: the medium the point
+ * is in (-1 vacuum); with media the shadow ray carries the transmittance
+ * through index-matched boundaries (medium.h). */
+QFN vec3 nee_direct_parts(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
+                          int mis_parts, int med, Rng* rng, int* rays) {
   NeeSample n;
-  if (!nee_direct_sample(s, sh, b, f, wo_l, parts, med, rng, rays, &n)) return v3s(0.0f);
+  if (!nee_direct_sample(s, sh, b, f, wo_l, parts, mis_parts, med, rng, rays, &n)) return v3s(0.0f);
   vec3 tr = walk_shadow(s, n.o, n.d, n.dist, n.med);
   if (!(vmaxc(tr) > 0.0f)) return v3s(0.0f);
-  return nee_direct_value(&n, tr, nee_direct_mis(s, b, wo_l, &n, use_mis));
+  return nee_direct_value(&n, tr, nee_direct_mis(s, b, wo_l, &n));
+}
+
+/* Next-event estimation over `parts`, all of them under MIS (use_mis) or none. */
+QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
+                    int use_mis, int med, Rng* rng, int* rays) {
+  return nee_direct_parts(s, sh, b, f, wo_l, parts, use_mis ? parts : 0, med, rng, rays);
 }
 
 /* Next-event estimation at a volume point x in medium med, the ray arriving
@@ -233,17 +329,17 @@ QFN int pt_vertex(const SceneView* s, PtEstimate* e, PathState* w, PathVertex* v
     if (!bsdf_smooth_dielectric(&v->b)) {
       vec3 nee = v3s(0.0f);
       NeeSample n;
-      if (nee_direct_sample(s, &v->sh, &v->b, v->f, v->wo_l, PART_NONSPEC, w->med, rng, rays, &n)) {
+      if (nee_direct_sample(s, &v->sh, &v->b, v->f, v->wo_l, PART_NONSPEC, PART_NONSPEC, w->med, rng, rays, &n)) {
         if (defer) {
           sh->n = n;
-          sh->w = nee_direct_mis(s, &v->b, v->wo_l, &n, 1);
+          sh->w = nee_direct_mis(s, &v->b, v->wo_l, &n);
           sh->T = w->T;
           sh->cut = w->cut;
           sh->k = k;
           sh->live = 1;
         } else {
           vec3 tr = walk_shadow(s, n.o, n.d, n.dist, n.med);
-          if (vmaxc(tr) > 0.0f) nee = nee_direct_value(&n, tr, nee_direct_mis(s, &v->b, v->wo_l, &n, 1));
+          if (vmaxc(tr) > 0.0f) nee = nee_direct_value(&n, tr, nee_direct_mis(s, &v->b, v->wo_l, &n));
         }
       }
       if (!sh->live) pt_add(e, w->cut, k, vmul(w->T, nee));
