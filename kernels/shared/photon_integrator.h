@@ -261,7 +261,8 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
       if (w.specular)
         dst_in->v[LAYER_EMIT] = vadd(dst_in->v[LAYER_EMIT], Le);
       else
-        dst_in->v[LAYER_DIRECT] = vadd(dst_in->v[LAYER_DIRECT], vscale(Le, mis_power(mis_pdf, environment_pdf(s, env))));
+        dst_in->v[LAYER_DIRECT] =
+            vadd(dst_in->v[LAYER_DIRECT], vscale(Le, mis_power(mis_pdf, environment_pdf(s, env))));
     }
 #endif
     if (last_ray && ev != WALK_CROSSED) break;

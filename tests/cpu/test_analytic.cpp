@@ -4,10 +4,10 @@
 // computed from the same float inputs (random, grazing and surface-spawned
 // rays, radii 1e-4 .. 1e6, centres at 0 and near 1e5), no self-intersection
 // of spawned rays, no root at ~0 taken from an origin on the surface without
-// an offset (only the roots' error bounds keep it out), the BVH's leaves dispatching on the record's kind, the
-// sphere light's cone sampling (pdf, a chi-square of its directions, the
-// irradiance inside and outside), disk lights, photon emission, and the
-// loader's keys and errors.
+// an offset (only the roots' error bounds keep it out), the BVH's leaves
+// dispatching on the record's kind, the sphere light's cone sampling (pdf, a
+// chi-square of its directions, the irradiance inside and outside), disk
+// lights, photon emission, and the loader's keys and errors.
 #include <gtest/gtest.h>
 
 #include <cmath>
