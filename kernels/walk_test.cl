@@ -24,10 +24,11 @@ QFN void walk_probe_put3(QG float* r, int at, vec3 a) {
 }
 
 /* Steps path `index` from (o, d) with its own random stream and writes
- * WALK_PROBE_STEPS records to out. */
-QFN void walk_probe(const SceneView* s, vec3 o, vec3 d, int camera, uint index, QG float* out) {
+ * WALK_PROBE_STEPS records to out. kind: 0 photon, 1 camera path (the photon
+ * methods', albedo roulette), 2 the path tracer's (throughput roulette). */
+QFN void walk_probe(const SceneView* s, vec3 o, vec3 d, int kind, uint index, QG float* out) {
   Rng rng = rng_make((uint)s->p->seed, (uint)s->p->pass, index, RNG_DOMAIN_CAMERA);
-  PathState w = camera ? walk_camera_start(s, o, d) : walk_photon_start(o, d, v3s(1.0f));
+  PathState w = kind == 2 ? walk_pt_start(s, o, d) : kind ? walk_camera_start(s, o, d) : walk_photon_start(o, d, v3s(1.0f));
   PathVertex v;
   int going = 1;
   for (int k = 0; k < WALK_PROBE_STEPS; ++k) {
@@ -58,7 +59,7 @@ __kernel void walk_probe_paths(SCENE_VIEW_ARGS, __global const float* rays, int 
   if (i >= n) return;
   SceneView s = SCENE_VIEW_FROM_ARGS();
   __global const float* r = rays + WALK_RAY_FLOATS * i;
-  walk_probe(&s, v3(r[0], r[1], r[2]), v3(r[4], r[5], r[6]), r[3] != 0.0f, (uint)i,
+  walk_probe(&s, v3(r[0], r[1], r[2]), v3(r[4], r[5], r[6]), (int)r[3], (uint)i,
              out + (size_t)i * WALK_PROBE_STEPS * WALK_REC_FLOATS);
 }
 #endif

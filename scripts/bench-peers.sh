@@ -17,10 +17,14 @@
 #
 #   scripts/bench-peers.sh [T=20]
 #   scripts/bench-peers.sh 20 --check-refs   # also: does a Mitsuba render of REF_TIME s agree with the reference?
+#   SPP=256 scripts/bench-peers.sh           # equal samples instead of equal time: Quasar pt and Mitsuba
+#                                            # render SPP spp each (T unused, no photon run); relMSE x spp
+#                                            # is each renderer's noise per sample
 # Environment:
 #   SCENES="cornell_box cornell_glossy_ggx"   scenes/<name>.json
 #   REF_TIME=200     seconds of Quasar path tracing for each reference
 #   SEED=1           seed of the timed runs (the references use 901 and 902)
+#   SPP              (unset) equal-spp mode, above; a multiple of MI_CHUNK
 #   MI_CHUNK=16      samples per pixel per mi.render call
 #   MITSUBA_VENV     the virtual environment with Mitsuba 3.9.1 (default .venv-bench, installed if missing)
 #   QUASAR_BIN       a quasar binary (default: build/quasar, built here)
@@ -44,6 +48,14 @@ SEED="${SEED:-1}"
 MI_CHUNK="${MI_CHUNK:-16}"
 PT_OPTS="${PT_OPTS:---method pt --spp-per-pass 4}"
 PHOTON_OPTS="${PHOTON_OPTS:---method standard --bdd 0 --photons 50000}"
+SPP="${SPP:-}"
+RUNS="quasar_pt quasar_photons mitsuba_path"
+if [ -n "$SPP" ]; then
+  RUNS="quasar_pt mitsuba_path"
+  BUDGET=(--spp "$SPP")
+else
+  BUDGET=(--time "$T")
+fi
 VENV="${MITSUBA_VENV:-$ROOT/.venv-bench}"
 OUT=out/bench-peers
 PY3=/usr/bin/python3
@@ -85,7 +97,7 @@ quasar_log() {
 }
 field() { $PY3 -c 'import json,sys; print(json.loads(open(sys.argv[1]).read().strip().splitlines()[-1])[sys.argv[2]])' "$1" "$2"; }
 
-declare -A RATIO REL
+declare -A RATIO REL PERSAMPLE
 ROWS=()
 JITS=()
 for scene in $SCENES; do
@@ -131,20 +143,20 @@ for scene in $SCENES; do
   done
 
   # The timed runs.
-  for run in quasar_pt quasar_photons mitsuba_path; do
+  for run in $RUNS; do
     img="$dir/$run.exr"
     t0="$(now)"
     case "$run" in
       quasar_pt | quasar_photons)
         if [ "$run" = quasar_pt ]; then opts="$PT_OPTS"; else opts="$PHOTON_OPTS"; fi
         # shellcheck disable=SC2086
-        "$Q" render "$json" $opts --time "$T" --seed "$SEED" --out "$img" --log json --quiet > "$dir/$run.log"
+        "$Q" render "$json" $opts "${BUDGET[@]}" --seed "$SEED" --out "$img" --log json --quiet > "$dir/$run.log"
         wall="$($PY3 -c "print($(now) - $t0)")"
         set -- $(quasar_log "$dir/$run.log")
         secs="$1" spp="$2" jit=""
         ;;
       mitsuba_path)
-        "${MI[@]}" render "$dir/mitsuba/scene.xml" --time "$T" --chunk "$MI_CHUNK" --seed "$SEED" --out "$img" \
+        "${MI[@]}" render "$dir/mitsuba/scene.xml" "${BUDGET[@]}" --chunk "$MI_CHUNK" --seed "$SEED" --out "$img" \
           > "$dir/$run.json"
         wall="$($PY3 -c "print($(now) - $t0)")"
         secs="$(field "$dir/$run.json" seconds)" spp="$(field "$dir/$run.json" spp)" jit="$(field "$dir/$run.json" jit_s)"
@@ -161,6 +173,12 @@ for scene in $SCENES; do
   RATIO[$scene]="$($PY3 -c "
 q, m, n = ${REL[quasar_pt]}, ${REL[mitsuba_path]}, $refnoise
 print('%.3g' % (q / m) + (' (%.3g less the reference noise)' % ((q - n) / (m - n)) if n < 0.9 * m else ''))")"
+  if [ -n "$SPP" ]; then
+    # Noise per sample: relMSE x spp (the reference's noise taken out), each renderer's.
+    PERSAMPLE[$scene]="$($PY3 -c "
+q, m, n, s = ${REL[quasar_pt]}, ${REL[mitsuba_path]}, $refnoise, $SPP
+print('Quasar %.4g, Mitsuba %.4g' % ((q - n) * s, (m - n) * s))")"
+  fi
   JITS+=("$scene $(field "$dir/jit_cold.json" first_call_jit_s) $(field "$dir/jit_cold.json" first_call_s) \
 $(field "$dir/jit_warm.json" first_call_jit_s) $(field "$dir/mitsuba_path.json" jit_s) \
 $(field "$dir/mitsuba_path.json" kernels_from_disk_cache) $(field "$dir/mitsuba_path.json" load_s) $refnoise")
@@ -189,7 +207,11 @@ EOF
 done
 
 echo
-echo "== Quasar against Mitsuba 3 at equal time: T = $T s each ($(nproc) cores; the machine's load is not controlled) =="
+if [ -n "$SPP" ]; then
+  echo "== Quasar against Mitsuba 3 at equal samples: $SPP spp each ($(nproc) cores; load $(cut -d' ' -f1-3 /proc/loadavg)) =="
+else
+  echo "== Quasar against Mitsuba 3 at equal time: T = $T s each ($(nproc) cores; the machine's load is not controlled) =="
+fi
 printf "%-20s %-16s %8s %9s %8s %11s %11s %11s\n" scene run spp seconds wall_s relMSE mean "ref mean"
 for r in "${ROWS[@]}"; do
   # shellcheck disable=SC2086
@@ -210,6 +232,13 @@ done
 echo "(cold: an empty Dr.Jit cache, not part of the timed run; 'JIT in run' is inside the T seconds, as are"
 echo " the scene load and Quasar's own kernel build; ref noise: the relMSE the reference's own noise adds to each figure)"
 echo
-line="ratio relMSE(Quasar pt) / relMSE(Mitsuba path), T = $T s:"
+if [ -n "$SPP" ]; then
+  line="noise per sample, (relMSE - reference noise) x spp:"
+  for scene in $SCENES; do line+=" $scene ${PERSAMPLE[$scene]};"; done
+  echo "${line%;}"
+  line="ratio relMSE(Quasar pt) / relMSE(Mitsuba path), $SPP spp:"
+else
+  line="ratio relMSE(Quasar pt) / relMSE(Mitsuba path), T = $T s:"
+fi
 for scene in $SCENES; do line+=" $scene ${RATIO[$scene]};"; done
 echo "${line%;}"

@@ -9,13 +9,14 @@
       false, Mitsuba's on the front only: each BSDF is wrapped in Mitsuba's `twosided`.
       Quasar's max_depth counts scattering events, Mitsuba's path segments: Mitsuba's is one more
       (host/scene/import_mitsuba.cpp reads it the other way).
-  bench_peers.py render SCENE.xml --time T --out IMG.exr [--chunk N] [--seed S]
+  bench_peers.py render SCENE.xml (--time T | --spp N) --out IMG.exr [--chunk N] [--seed S]
       renders with Mitsuba's own integrator (the XML's `path`) for T seconds of wall-clock time,
       counted from before the scene is loaded, so that the JIT compile is inside the budget, in
       calls of N spp (mi.render keeps every sample of a call in memory), and stops by Quasar's
       rule (host/render/stop_policy.cpp: no new call once t + last call / 2 >= T). Prints one
       JSON record: spp, seconds, the JIT's code generation + LLVM compile time (from Dr.Jit's
-      kernel history) and how many kernels came from its disk cache.
+      kernel history) and how many kernels came from its disk cache. With --spp N instead: exactly N
+      spp (a multiple of the chunk), whatever the time (the equal-spp comparison of bench-peers.sh).
   bench_peers.py same-scene SCENE.json IMPORTED.json
       stops unless IMPORTED.json (`quasar import` of the written XML) is SCENE.json again: camera,
       depth, each object's triangles, material and emission.
@@ -271,7 +272,10 @@ def render(args):
     jit_total, disk_total, compiled_total = 0.0, 0, 0
     while True:
         t = time.perf_counter() - t0
-        if calls >= 1 and (t >= args.time or t + 0.5 * last >= args.time):
+        if args.spp:
+            if calls * args.chunk >= args.spp:
+                break
+        elif calls >= 1 and (t >= args.time or t + 0.5 * last >= args.time):
             break
         tc = time.perf_counter()
         img = mi.render(scene, spp=args.chunk, seed=args.seed * 1000003 + calls)
@@ -314,7 +318,9 @@ def main():
     s.add_argument("outdir")
     r = sub.add_parser("render")
     r.add_argument("scene")
-    r.add_argument("--time", type=float, required=True)
+    r.add_argument("--time", type=float)
+    r.add_argument("--spp", type=int, help="render exactly this many samples per pixel (a multiple of --chunk) "
+                   "instead of for --time seconds")
     r.add_argument("--out", required=True)
     r.add_argument("--chunk", type=int, default=16)
     r.add_argument("--seed", type=int, default=1)
@@ -333,6 +339,10 @@ def main():
     elif args.cmd == "same-scene":
         same_scene(args)
     elif args.cmd == "render":
+        if (args.time is None) == (args.spp is None):
+            fail(args.scene, "render takes one of --time T and --spp N")
+        if args.spp is not None and (args.spp <= 0 or args.spp % args.chunk):
+            fail(args.scene, f"--spp {args.spp}: a positive multiple of --chunk {args.chunk} expected")
         render(args)
     else:
         average(args)

@@ -67,7 +67,8 @@ struct WalkCase {
 };
 
 // Rays from the camera toward random points of the scene's box, even rays
-// camera paths, odd rays photon paths.
+// camera paths (every other one the path tracer's, under the throughput
+// roulette: kind 2 of walk_probe), odd rays photon paths.
 std::vector<float> probe_rays(const Scene& sc, int n, uint32_t seed) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<float> u(0.0f, 1.0f);
@@ -78,7 +79,7 @@ std::vector<float> probe_rays(const Scene& sc, int n, uint32_t seed) {
                 sc.bounds_min[1] + u(rng) * (sc.bounds_max[1] - sc.bounds_min[1]),
                 sc.bounds_min[2] + u(rng) * (sc.bounds_max[2] - sc.bounds_min[2]));
     vec3 d = vnormalize(vsub(t, o));
-    rays.insert(rays.end(), {o.x, o.y, o.z, (float)(i % 2 == 0), d.x, d.y, d.z, 0.0f});
+    rays.insert(rays.end(), {o.x, o.y, o.z, (float)(i % 4 == 0 ? 1 : i % 4 == 2 ? 2 : 0), d.x, d.y, d.z, 0.0f});
   }
   return rays;
 }
@@ -162,7 +163,7 @@ CheckResult check_walk(const DeviceInfo& dev, const CheckOptions&) {
     long case_steps = 0, case_differ = 0;
     for (int i = 0; i < n; ++i) {
       const float* ray = &rays[(size_t)WALK_RAY_FLOATS * i];
-      walk_probe(&s, v3(ray[0], ray[1], ray[2]), v3(ray[4], ray[5], ray[6]), ray[3] != 0.0f, (uint)i,
+      walk_probe(&s, v3(ray[0], ray[1], ray[2]), v3(ray[4], ray[5], ray[6]), (int)ray[3], (uint)i,
                  &host_out[rec * i]);
       // The first step where host and device differ, if any: an integer
       // field (event, kind, medium, event count) must never be the first to

@@ -34,6 +34,11 @@
  * parts. bsdf_pdf is the density of the non-specular outcomes of that same
  * procedure, sum_k P_k pdf_k(wi), which is what MIS needs.
  *
+ * With PART_NO_ABSORB in `parts` the choice never absorbs: P_k = a_k / sum_j a_j
+ * (the path tracer's camera paths, which end by a throughput roulette instead,
+ * path_walk.h); the weights then carry the albedo sum, and a material whose
+ * requested parts all have albedo 0 still ends the path (nothing scatters).
+ *
  * Narrow lobes: exponents up to n = 1e6 (lobe width about 1e-3 rad) must be
  * right in float32. Near the mirror direction 1 - cos(alpha) is tiny and the
  * form 1 - dot(wi, r) loses it to rounding (and to any error in |wi|), so:
@@ -57,6 +62,9 @@
 #define PART_LOBE 2
 #define PART_SPEC 4 /* mirror or dielectric: purely specular */
 #define PART_NONSPEC (PART_DIFFUSE | PART_LOBE)
+#define PART_NO_ABSORB 8 /* a flag, not a part: choose by normalised albedos (above) */
+/* The largest rng_u01 (1 - 2^-24): a reused number is clamped below 1. */
+#define BSDF_U01_MAX 0.99999994f
 
 typedef struct {
   vec3 kd; /* diffuse albedo at the hit point (texture already evaluated by caller) */
@@ -169,13 +177,20 @@ QFN float bsdf_part_albedo_at(const Bsdf* b, int part, vec3 wo) {
   return bsdf_part_albedo(b, part);
 }
 
-/* 1 / max(1, sum of the requested parts' albedos at wo): P_k = a_k(wo) * this. */
+/* The range u0 is scaled to when choosing among parts whose albedos sum to
+ * `sum`: max(1, sum), the rest [sum, 1) absorption, or with PART_NO_ABSORB
+ * the sum itself (0 when nothing scatters). */
+QFN float bsdf_select_range(float sum, int parts) { return (parts & PART_NO_ABSORB) ? sum : qmax(1.0f, sum); }
+
+/* 1 / bsdf_select_range of the requested parts' albedos at wo (0 if that is
+ * 0): P_k = a_k(wo) * this. */
 QFN float bsdf_select_scale_at(const Bsdf* b, vec3 wo, int parts) {
   float sum = 0.0f;
   if (parts & PART_DIFFUSE) sum += bsdf_part_albedo_at(b, PART_DIFFUSE, wo);
   if (parts & PART_LOBE) sum += bsdf_part_albedo_at(b, PART_LOBE, wo);
   if (parts & PART_SPEC) sum += bsdf_part_albedo_at(b, PART_SPEC, wo);
-  return 1.0f / qmax(1.0f, sum);
+  float r = bsdf_select_range(sum, parts);
+  return r > 0.0f ? 1.0f / r : 0.0f;
 }
 
 /* Probability that bsdf_sample(..., wo, ..., parts) picks `part`. */
@@ -183,13 +198,14 @@ QFN float bsdf_part_prob_at(const Bsdf* b, int part, vec3 wo, int parts) {
   return (parts & part) ? bsdf_part_albedo_at(b, part, wo) * bsdf_select_scale_at(b, wo, parts) : 0.0f;
 }
 
-/* 1 / max(1, sum of the requested parts' albedos): P_k = a_k * this. */
+/* 1 / bsdf_select_range of the requested parts' albedos (0 if that is 0): P_k = a_k * this. */
 QFN float bsdf_select_scale(const Bsdf* b, int parts) {
   float sum = 0.0f;
   if (parts & PART_DIFFUSE) sum += bsdf_part_albedo(b, PART_DIFFUSE);
   if (parts & PART_LOBE) sum += bsdf_part_albedo(b, PART_LOBE);
   if (parts & PART_SPEC) sum += bsdf_part_albedo(b, PART_SPEC);
-  return 1.0f / qmax(1.0f, sum);
+  float r = bsdf_select_range(sum, parts);
+  return r > 0.0f ? 1.0f / r : 0.0f;
 }
 
 /* Probability that bsdf_sample(..., parts) picks `part` (0 if not requested). */
@@ -493,13 +509,18 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
   float a_d = (parts & PART_DIFFUSE) ? bsdf_part_albedo_at(b, PART_DIFFUSE, wo) : 0.0f;
   float a_l = (parts & PART_LOBE) ? bsdf_part_albedo_at(b, PART_LOBE, wo) : 0.0f;
   float a_s = (parts & PART_SPEC) ? bsdf_part_albedo_at(b, PART_SPEC, wo) : 0.0f;
-  float scale = 1.0f / qmax(1.0f, a_d + a_l + a_s);
-  /* x in [0, max(1, sum)): the intervals [0, a_d), [a_d, a_d + a_l), ... pick
-   * the part; the rest of the range, [sum, 1), is absorption. A part with
-   * albedo 0 owns an empty interval and is never picked. */
-  float x = u0 * qmax(1.0f, a_d + a_l + a_s);
+  float range = bsdf_select_range(a_d + a_l + a_s, parts);
+  if (!(range > 0.0f)) return 0; /* PART_NO_ABSORB and nothing scatters */
+  float scale = 1.0f / range;
+  /* x in [0, range): the intervals [0, a_d), [a_d, a_d + a_l), ... pick the
+   * part; the rest of the range, [sum, 1), is absorption. A part with albedo
+   * 0 owns an empty interval and is never picked. With PART_NO_ABSORB there
+   * is no rest: the last part with an albedo takes any x that rounding pushed
+   * past its interval. */
+  float x = u0 * range;
+  int last = !(parts & PART_NO_ABSORB) ? 0 : a_s > 0.0f ? PART_SPEC : a_l > 0.0f ? PART_LOBE : PART_DIFFUSE;
 
-  if (x < a_d) {
+  if (x < a_d || last == PART_DIFFUSE) {
     float p = a_d * scale;
     vec3 wi = sample_cosine_hemisphere(u1, u2);
     if (!(wi.z > 0.0f)) return 0;
@@ -514,11 +535,11 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
   }
   x -= a_d;
 
-  if (x < a_l) {
+  if (x < a_l || last == PART_LOBE) {
     float p = a_l * scale;
 #if QF_MICROFACET
     /* x / a_l is uniform in [0, 1) again: the choice of reflection. */
-    if (b->mf_kind == MF_DIELECTRIC) return rough_diel_sample(b, wo, x / a_l, u1, u2, p, s);
+    if (b->mf_kind == MF_DIELECTRIC) return rough_diel_sample(b, wo, qmin(x / a_l, BSDF_U01_MAX), u1, u2, p, s);
     if (b->mf_kind != MF_NONE) {
       vec3 m = ggx_sample_visible(wo, b->ax, b->ay, u1, u2);
       float om = vdot(wo, m);
@@ -554,7 +575,7 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
   }
   x -= a_l;
 
-  if (x < a_s) {
+  if (x < a_s || last == PART_SPEC) {
     float p = a_s * scale;
     s->pdf = 0.0f;
     s->part = PART_SPEC;

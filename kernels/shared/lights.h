@@ -99,6 +99,37 @@ QFN int environment_index(const SceneView* s) {
  * environment: light selection times uniform on the sphere (any wi). */
 QFN float environment_pdf(const SceneView* s, int env) { return s->lights[env].select_pdf * PDF_UNIFORM_SPHERE; }
 
+/* Area sampling, one rule for triangles, disks and the inside of a sphere: a
+ * point y uniform over an emitter of area `area` (normal ny at y) is reached
+ * from p with the solid-angle pdf d^2 / (area |cos|), 0 when the emitter is
+ * seen this close to edge-on (|cos| < LIGHT_COS_MIN). */
+QFN float light_area_pdf_cos(float d2, float cos_l, float area) {
+  cos_l = fabs(cos_l);
+  if (cos_l < LIGHT_COS_MIN) return 0.0f;
+  return d2 / (area * cos_l);
+}
+
+/* The pdf above for point y (normal ny) seen from p: for MIS. */
+QFN float light_area_pdf(vec3 p, vec3 y, vec3 ny, float area) {
+  vec3 d = vsub(y, p);
+  return light_area_pdf_cos(vlen2(d), vdot(ny, vnormalize(d)), area);
+}
+
+/* The sampler's side: the unit direction *wi and distance *dist from p to
+ * the sampled point y (normal ny) and the pdf above; 0 when y gives nothing
+ * (y = p, the back of a one-sided emitter, edge-on). */
+QFN float light_area_toward(vec3 p, vec3 y, vec3 ny, float area, int two_sided, vec3* wi, float* dist) {
+  vec3 d = vsub(y, p);
+  float d2 = vlen2(d);
+  *dist = 0.0f;
+  if (!(d2 > 0.0f)) return 0.0f;
+  *dist = sqrt(d2);
+  *wi = vscale(d, 1.0f / *dist);
+  float cos_l = vdot(ny, vneg(*wi));
+  if (!two_sided && cos_l <= 0.0f) return 0.0f;
+  return light_area_pdf_cos(d2, cos_l, area);
+}
+
 #if QF_ANALYTIC
 /* Sphere lights (LIGHT_SPHERE) seen from a point outside: uniform in the cone
  * of directions the sphere subtends (pbrt-v4, Sphere::Sample(ctx, u); book
@@ -146,21 +177,11 @@ QFN float sphere_light_pdf(QG const Light* l, vec3 p, vec3 y, vec3 ny) {
   vec3 wc = vsub(V3(l->pos), p);
   float dc2 = vlen2(wc), r2 = l->radius * l->radius;
   if (dc2 > r2) return Q_INV_2PI / sphere_cone_one_minus_cos(r2 / dc2);
-  vec3 d = vsub(y, p);
-  float d2 = vlen2(d);
-  float cos_l = fabs(vdot(ny, vnormalize(d)));
-  if (cos_l < LIGHT_COS_MIN) return 0.0f;
-  return d2 / (l->area * cos_l);
+  return light_area_pdf(p, y, ny, l->area);
 }
 
 /* Area pdf (solid angle) of disk light l at y from p: d^2 / (A |cos|). */
-QFN float disk_light_pdf(QG const Light* l, vec3 p, vec3 y) {
-  vec3 d = vsub(y, p);
-  float d2 = vlen2(d);
-  float cos_l = fabs(vdot(V3(l->dir), vnormalize(d)));
-  if (cos_l < LIGHT_COS_MIN) return 0.0f;
-  return d2 / (l->area * cos_l);
-}
+QFN float disk_light_pdf(QG const Light* l, vec3 p, vec3 y) { return light_area_pdf(p, y, V3(l->dir), l->area); }
 #endif
 
 typedef struct {
@@ -253,16 +274,7 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
         vec3 dd = sample_concentric_disc(u1, u2);
         y = vadd(c, vadd(vscale(f.t, dd.x * l->radius), vscale(f.b, dd.y * l->radius)));
       }
-      vec3 d = vsub(y, p);
-      float d2 = vlen2(d);
-      if (!(d2 > 0.0f)) return 0;
-      dist = sqrt(d2);
-      wi = vscale(d, 1.0f / dist);
-      float cos_l = vdot(nl, vneg(wi));
-      if (!(l->flags & LIGHT_TWO_SIDED) && cos_l <= 0.0f) return 0;
-      cos_l = fabs(cos_l);
-      if (cos_l < LIGHT_COS_MIN) return 0;
-      pdf = sel_pdf * d2 / (l->area * cos_l);
+      pdf = sel_pdf * light_area_toward(p, y, nl, l->area, l->flags & LIGHT_TWO_SIDED, &wi, &dist);
     }
     if (!(pdf > 0.0f) || !(dist > 0.0f)) return 0;
     ls->wi = wi;
@@ -300,16 +312,8 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
   } else {
     vec3 bary = sample_triangle(u1, u2);
     vec3 y = vadd(p0, vadd(vscale(e1, bary.y), vscale(e2, bary.z)));
-    vec3 d = vsub(y, p);
-    float d2 = vlen2(d);
-    if (!(d2 > 0.0f)) return 0;
-    dist = sqrt(d2);
-    wi = vscale(d, 1.0f / dist);
-    float cos_l = vdot(nl, vneg(wi));
-    if (!(l->flags & LIGHT_TWO_SIDED) && cos_l <= 0.0f) return 0;
-    cos_l = fabs(cos_l);
-    if (cos_l < LIGHT_COS_MIN) return 0;
-    pdf = sel_pdf * d2 / (l->area * cos_l);
+    pdf = sel_pdf * light_area_toward(p, y, nl, l->area, l->flags & LIGHT_TWO_SIDED, &wi, &dist);
+    if (!(pdf > 0.0f)) return 0;
   }
   ls->wi = wi;
   ls->dist = dist;
@@ -334,11 +338,7 @@ QFN float light_pdf(const SceneView* s, int li, int prim, vec3 p, vec3 y, vec3 n
   SphTri st;
   if (sph_tri_make(p, v3ga(tv->p0), v3ga(tv->p1), v3ga(tv->p2), &st) && sph_tri_use_solid_angle(&st))
     return l->select_pdf * (tri_area / l->area) / st.solid_angle;
-  vec3 d = vsub(y, p);
-  float d2 = vlen2(d);
-  float cos_l = fabs(vdot(ny, vnormalize(d)));
-  if (cos_l < LIGHT_COS_MIN) return 0.0f;
-  return l->select_pdf * d2 / (l->area * cos_l);
+  return l->select_pdf * light_area_pdf(p, y, ny, l->area);
 }
 
 /* A photon leaving a light: origin, unit direction, and flux (per channel),

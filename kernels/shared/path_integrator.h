@@ -3,10 +3,11 @@
  * heuristic) against BSDF sampling. Every photon-map estimator is checked
  * against it (method.md section 7), so it is written plainly.
  *
- * Russian roulette is the choice of BSDF part by albedo (bsdf.h): a path is
- * absorbed with probability 1 - sum of part albedos, so throughput weights stay
- * near one and no separate throughput roulette is needed. Path length: one
- * rule for every integrator, path_depth.h (no depth limit by default). */
+ * Russian roulette: the walk's throughput roulette (path_walk.h,
+ * walk_pt_start): no absorption before WALK_RR_DEPTH events, the BSDF part
+ * chosen by normalised albedo, then survival by throughput as Mitsuba 3's
+ * path integrator does. Path length: one rule for every integrator,
+ * path_depth.h (no depth limit by default). */
 #ifndef QUASAR_PATH_INTEGRATOR_H
 #define QUASAR_PATH_INTEGRATOR_H
 #include "path_walk.h"
@@ -19,8 +20,9 @@
  * returning f * Li * cos / pdf with the MIS weight against BSDF sampling.
  * med: the medium the point is in (-1 vacuum); with media the shadow ray
  * carries the transmittance through index-matched boundaries (medium.h). */
+/* mis_parts: the parts (and PART_NO_ABSORB) of the path's BSDF sampling, for the MIS weight. */
 QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
-                    int use_mis, int med, Rng* rng, int* rays) {
+                    int use_mis, int mis_parts, int med, Rng* rng, int* rays) {
   float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
   LightSample ls;
   if (!light_sample(s, sh->p, u0, u1, u2, &ls)) return v3s(0.0f);
@@ -42,7 +44,7 @@ QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Fra
   float w = 1.0f;
   QG const Light* l = &s->lights[ls.light];
   if (use_mis && !ls.delta && !(l->flags & LIGHT_INVISIBLE))
-    w = mis_power(ls.pdf, bsdf_pdf(b, wo_l, wi_l, PART_DIFFUSE | PART_LOBE | PART_SPEC));
+    w = mis_power(ls.pdf, bsdf_pdf(b, wo_l, wi_l, mis_parts));
   return vscale(vmul(vmul(fv, ls.li), tr), fabs(wi_l.z) * w);
 }
 
@@ -100,7 +102,7 @@ QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* be
   float last_pdf = 0.0f; /* solid-angle pdf of the last non-specular sample (0 after a purely specular one) */
   vec3 last_p = o;
   int safety = 0;
-  PathState w = walk_camera_start(s, o, d);
+  PathState w = walk_pt_start(s, o, d);
   PathVertex v;
   for (;;) {
     int ev = walk_step(s, &w, &v, rng);
@@ -156,7 +158,7 @@ QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* be
       last_pdf = hg_eval(s->media[w.med].g, vdot(v.d, w.d));
     } else {
       if (!bsdf_smooth_dielectric(&v.b)) {
-        vec3 c = vmul(w.T, nee_direct(s, &v.sh, &v.b, v.f, v.wo_l, PART_NONSPEC, 1, w.med, rng, rays));
+        vec3 c = vmul(w.T, nee_direct(s, &v.sh, &v.b, v.f, v.wo_l, PART_NONSPEC, 1, walk_parts(&w), w.med, rng, rays));
         *acc = vadd(*acc, c);
         if (!w.cut) *acc_split = vadd(*acc_split, c);
       }
@@ -168,7 +170,7 @@ QFN int path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, vec3* be
         spec_run = 0;
       }
       /* MIS needs the pdf of the whole sampling strategy (all parts). */
-      last_pdf = v.bs.part == PART_SPEC ? 0.0f : bsdf_pdf(&v.b, v.wo_l, v.bs.wi, PART_DIFFUSE | PART_LOBE | PART_SPEC);
+      last_pdf = v.bs.part == PART_SPEC ? 0.0f : bsdf_pdf(&v.b, v.wo_l, v.bs.wi, walk_parts(&w));
     }
     last_p = v.p;
   }

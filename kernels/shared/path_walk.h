@@ -23,12 +23,34 @@
  * Random numbers are drawn in one order by every integrator: two per free
  * flight (channel, distance), one for the truncation meter when a camera path
  * first meets a user max_depth (path_depth.h), then whatever the estimator
- * draws at the vertex, then three for the scattering (walk_scatter).
+ * draws at the vertex, then three for the scattering (walk_scatter: part or
+ * volume roulette, two for the direction) and, on a path tracer's camera path
+ * that has made WALK_RR_DEPTH or more events after it, one more for the
+ * throughput roulette.
+ *
+ * Two roulettes end paths. Photon paths and the photon methods' camera paths
+ * (walk_camera_start) keep method.md's: the BSDF part is chosen by albedo and
+ * the path absorbed with the remaining probability (bsdf.h), a volume event
+ * survives with min(1, max free-flight weight). The path tracer's camera
+ * paths (walk_pt_start) never absorb at a vertex (the part chosen by
+ * normalised albedos, PART_NO_ABSORB; a volume event keeps its free-flight
+ * weight) and, from WALK_RR_DEPTH events on, survive each scattering with
+ * q = min(max channel of T / radiance scale, WALK_RR_QMAX) and are divided by
+ * q: Mitsuba 3's path integrator (rr_depth 5; its throughput times eta^2 is
+ * our T without the (eta_o / eta_i)^2 factors), but for Mitsuba's cap of
+ * 0.95 on q. With that cap a path trapped at albedo 1 (figure 2's plate, a
+ * furnace) would die at 5 % a bounce and carry 0.95^-k after k bounces, a
+ * variance that grows without bound in k; with q <= 1 such a path goes on
+ * at weight 1, as under the albedo roulette, and PATH_SAFETY_EVENTS still
+ * bounds it. Absorbing a quarter to a half of the paths at their first bounce
+ * added variance to all indirect light (docs/performance.md, "Path tracer
+ * noise per sample").
  *
  * Camera paths carry radiance (scaled by (eta_o / eta_i)^2 across a
- * refraction) and go on at zero throughput, so that the random sequence of a
- * pixel does not depend on when a path's weight underflows; photon paths
- * carry power and end once it is zero (nothing they deposit could count). */
+ * refraction). Under the albedo roulette they go on at zero throughput, so
+ * that the random sequence of a pixel does not depend on when a path's weight
+ * underflows (the throughput roulette ends them: q = 0); photon paths carry
+ * power and end once it is zero (nothing they deposit could count). */
 #ifndef QUASAR_PATH_WALK_H
 #define QUASAR_PATH_WALK_H
 #include "surface.h"
@@ -46,6 +68,11 @@
 #define WALK_STOPPED 5  /* the path would scatter beyond a user max_depth (path_depth.h) */
 #define WALK_SAFETY 6   /* the path reached a safety bound of path_depth.h */
 
+/* The path tracer's throughput roulette (file comment): from this many
+ * scattering events on, survival probability at most WALK_RR_QMAX. */
+#define WALK_RR_DEPTH 5
+#define WALK_RR_QMAX 1.0f
+
 /* Where a PathVertex is. */
 #define VERTEX_NONE 0
 #define VERTEX_SURFACE 1
@@ -62,6 +89,8 @@ typedef struct {
   int cut;        /* camera paths: 1 once past max_depth (the path then feeds the meter) */
   int specular;   /* 1 while every scattering so far sampled a purely specular part */
   int camera;     /* 1 camera path, 0 photon (see the file comment) */
+  int rr;         /* 1: throughput roulette (the path tracer's camera paths), 0: by albedo */
+  float rscale;   /* product of the (eta_o / eta_i)^2 factors in T (throughput roulette) */
   int steps;      /* walk_step calls (PATH_SAFETY_ITERATIONS) */
   int rays;       /* closest-hit rays traced */
 } PathState;
@@ -99,6 +128,8 @@ QFN PathState walk_start(vec3 o, vec3 d, vec3 T, int med, int camera) {
   w.cut = 0;
   w.specular = 1;
   w.camera = camera;
+  w.rr = 0;
+  w.rscale = 1.0f;
   w.steps = 0;
   w.rays = 0;
   return w;
@@ -112,6 +143,13 @@ QFN PathState walk_camera_start(const SceneView* s, vec3 o, vec3 d) {
 #endif
   (void)s;
   return walk_start(o, d, v3s(1.0f), med, 1);
+}
+
+/* A path tracer's camera path: walk_camera_start under the throughput roulette. */
+QFN PathState walk_pt_start(const SceneView* s, vec3 o, vec3 d) {
+  PathState w = walk_camera_start(s, o, d);
+  w.rr = 1;
+  return w;
 }
 
 /* A photon leaving an emitter (emitters are outside every medium, the loader checks). */
@@ -188,30 +226,49 @@ QFN int walk_step(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) {
   return stop >= 0 ? stop : WALK_SURFACE;
 }
 
+/* The parts a path samples (and whose pdf its MIS weights use): all, chosen
+ * by albedo or, under the throughput roulette, by normalised albedo. */
+QFN int walk_parts(const PathState* w) { return PART_DIFFUSE | PART_LOBE | PART_SPEC | (w->rr ? PART_NO_ABSORB : 0); }
+
+/* The throughput roulette after a scattering (file comment); returns 0 if the path ends. */
+QFN int walk_roulette(PathState* w, Rng* rng) {
+  if (!w->rr || w->events < WALK_RR_DEPTH) return 1;
+  float q = qmin(vmaxc(w->T) / w->rscale, WALK_RR_QMAX);
+  if (!(rng_u01(rng) < q)) return 0;
+  w->T = vscale(w->T, 1.0f / q);
+  return 1;
+}
+
 /* Scatters the path at the event walk_step just returned (WALK_SURFACE or
- * WALK_VOLUME): BSDF part chosen by albedo (Russian roulette, bsdf.h) or the
- * Henyey-Greenstein phase function under roulette on the free-flight weight
- * (path_depth.h), then the new ray. Returns 0 if the path ends here. */
+ * WALK_VOLUME): a BSDF part chosen by albedo (bsdf.h; by normalised albedo
+ * under the throughput roulette) or the Henyey-Greenstein phase function
+ * (under the albedo roulette with roulette on the free-flight weight,
+ * path_depth.h), the new ray, then the throughput roulette if the path is
+ * under it. Returns 0 if the path ends here. */
 QFN int walk_scatter(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) {
   float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
   if (v->at == VERTEX_VOLUME) {
-    float q = qmin(1.0f, vmaxc(v->ff.weight));
+    float q = w->rr ? 1.0f : qmin(1.0f, vmaxc(v->ff.weight));
     if (!(u0 < q)) return 0;
     w->T = vscale(vmul(w->T, v->ff.weight), 1.0f / q);
     w->d = hg_sample(s->media[w->med].g, u1, u2, v->d);
     w->o = v->p;
     w->specular = 0;
     w->events += 1;
-    return 1;
+    return walk_roulette(w, rng);
   }
-  if (!bsdf_sample(&v->b, v->wo_l, u0, u1, u2, PART_DIFFUSE | PART_LOBE | PART_SPEC, &v->bs)) return 0;
+  if (!bsdf_sample(&v->b, v->wo_l, u0, u1, u2, walk_parts(w), &v->bs)) return 0;
   vec3 wi = frame_to_world(v->f, v->bs.wi);
   /* A sample on the wrong side of the geometric surface (shading normals) is lost. */
   if ((vdot(wi, v->sh.ng) > 0.0f) != (v->bs.wi.z > 0.0f)) return 0;
   w->T = vmul(w->T, v->bs.weight);
   if (w->camera) {
     /* Radiance changes by (eta_o / eta_i)^2 across a refracting boundary. */
-    if (v->b.spec_kind == SPEC_DIELECTRIC) w->T = vscale(w->T, bsdf_radiance_scale(&v->b, v->wo_l, v->bs.wi));
+    if (v->b.spec_kind == SPEC_DIELECTRIC) {
+      float rs = bsdf_radiance_scale(&v->b, v->wo_l, v->bs.wi);
+      w->T = vscale(w->T, rs);
+      w->rscale *= rs;
+    }
   } else if (!(vmaxc(w->T) > 0.0f)) {
     return 0;
   }
@@ -222,7 +279,7 @@ QFN int walk_scatter(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) 
 #endif
   w->o = spawn_ray_origin(s, &v->sh, wi);
   w->d = wi;
-  return 1;
+  return walk_roulette(w, rng);
 }
 
 /* Transmittance of a shadow ray from o (already offset off any surface)

@@ -256,7 +256,7 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
       int parts_e0 = rule_parts(rule.e0, fd_parts, fs_parts);
       if (parts_e0 && !photon_direct)
         dst->v[LAYER_DIRECT] = vadd(dst->v[LAYER_DIRECT],
-                                    vmul(w.T, nee_direct(s, &v.sh, &v.b, v.f, v.wo_l, parts_e0, 0, w.med, rng, &rays)));
+                                    vmul(w.T, nee_direct(s, &v.sh, &v.b, v.f, v.wo_l, parts_e0, 0, walk_parts(&w), w.med, rng, &rays)));
       gather_photons(s, ph, &v.sh, &v.b, v.f, v.wo_l, parts_e0, rule_parts(rule.eqc, fd_parts, fs_parts),
                      rule_parts(rule.ed, fd_parts, fs_parts), w.T, dst);
       first = 0;

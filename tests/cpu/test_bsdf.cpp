@@ -77,6 +77,9 @@ TEST(BsdfChi2, LambertPlusLobe) {
   expect_pass(chi2_surface(wide, dir_theta_phi(45.0 * kPi / 180.0, 0.5), PART_NONSPEC, 30, "lambert+lobe n=30"));
   Bsdf narrow = make_bsdf(v3(0.5f, 0.0f, 0.0f), v3(0.025f, 0.25f, 0.025f), 1e4f);
   expect_pass(chi2_lobe(narrow, dir_theta_phi(60.0 * kPi / 180.0, 4.0), PART_NONSPEC, 31, "lambert+lobe n=1e4"));
+  // The path tracer's choice by normalised albedos (PART_NO_ABSORB), no absorption.
+  expect_pass(chi2_surface(wide, dir_theta_phi(45.0 * kPi / 180.0, 0.5), PART_NONSPEC | PART_NO_ABSORB, 32,
+                           "lambert+lobe n=30, no absorption"));
 }
 
 // ---- Sampled pdf and weight against bsdf_pdf and bsdf_eval -------------------
@@ -123,6 +126,72 @@ TEST(Bsdf, SampledPdfAndWeightMatchEval) {
         ASSERT_NEAR(bsdf_pdf(&b, wo, s.wi, parts), mix, 1e-5 * mix);
       }
       if (parts == PART_LOBE) std::printf("[pdf] n = %-8g max |pdf err| / tol = %.3f\n", n, max_rel);
+    }
+  }
+}
+
+// PART_NO_ABSORB: a part is always chosen (no absorption), in proportion to
+// the albedos, and the weight carries their sum: a Lambert surface of albedo kd
+// scatters every sample with weight kd; Lambert + mirror picks the mirror with
+// probability km / (kd + km), every u0 up to the largest rng_u01 included.
+TEST(Bsdf, NoAbsorbChoosesEveryTime) {
+  Bsdf lam = make_bsdf(v3(0.3f, 0.2f, 0.1f), v3s(0.0f), 1.0f);
+  Bsdf lm = make_bsdf(v3s(0.25f), v3s(0.0f), 1.0f, v3s(0.5f), SPEC_MIRROR);
+  Rng rng = test_rng(43);
+  const int N = 200000;
+  int mirror = 0;
+  for (int i = 0; i < N; ++i) {
+    vec3 wo = dir_theta_phi(std::acos(std::max(1e-4f, rng_u01(&rng))), 2.0 * kPi * rng_u01(&rng));
+    float u0 = i == 0 ? 0.99999994f : rng_u01(&rng);
+    BsdfSample s;
+    ASSERT_TRUE(bsdf_sample(&lam, wo, u0, rng_u01(&rng), rng_u01(&rng), PART_NONSPEC | PART_SPEC | PART_NO_ABSORB, &s))
+        << "u0 " << u0;
+    ASSERT_EQ(s.part, PART_DIFFUSE);
+    ASSERT_NEAR(s.weight.x, 0.3f, 1e-6f);
+    ASSERT_NEAR(s.weight.z, 0.1f, 1e-6f);
+    ASSERT_TRUE(bsdf_sample(&lm, wo, u0, rng_u01(&rng), rng_u01(&rng), PART_NONSPEC | PART_SPEC | PART_NO_ABSORB, &s))
+        << "u0 " << u0;
+    if (s.part == PART_SPEC) {
+      mirror += 1;
+      ASSERT_NEAR(s.weight.x, 0.75f, 1e-6f); /* km / (km / (kd + km)) */
+    } else {
+      ASSERT_NEAR(s.weight.x, 0.75f, 1e-6f); /* kd / (kd / (kd + km)) */
+    }
+  }
+  double p = 0.5 / 0.75, sd = std::sqrt(p * (1.0 - p) / N);
+  EXPECT_NEAR(mirror / double(N), p, 4.0 * sd);
+}
+
+// The same with PART_NO_ABSORB: weight = f_k cos / (P_k pdf_k) with P_k = a_k / sum_j a_j
+// (pdf_k the sampler's own, so that only the selection is tested), and
+// bsdf_pdf the mixture sum_k P_k pdf_k that MIS needs.
+TEST(Bsdf, NoAbsorbWeightAndMixturePdf) {
+  const float ns[] = {10.0f, 1e3f, 1e6f};
+  Rng rng = test_rng(44);
+  for (float n : ns) {
+    Bsdf b = make_bsdf(v3(0.4f, 0.3f, 0.2f), v3(0.1f, 0.5f, 0.2f), n, v3s(0.2f), SPEC_MIRROR);
+    for (int parts : {PART_NONSPEC | PART_NO_ABSORB, PART_NONSPEC | PART_SPEC | PART_NO_ABSORB}) {
+      double sum = 0.4 + 0.5 + ((parts & PART_SPEC) ? 0.2 : 0.0);
+      for (int i = 0; i < 20000; ++i) {
+        vec3 wo = dir_theta_phi(std::acos(std::max(1e-4f, rng_u01(&rng))), 2.0 * kPi * rng_u01(&rng));
+        BsdfSample s;
+        if (!bsdf_sample(&b, wo, rng_u01(&rng), rng_u01(&rng), rng_u01(&rng), parts, &s)) continue;
+        ASSERT_TRUE(parts & s.part);
+        double pk = bsdf_part_albedo(&b, s.part) / sum;
+        ASSERT_NEAR(bsdf_part_prob(&b, s.part, parts), pk, 1e-6 * pk);
+        if (s.part == PART_SPEC) {
+          ASSERT_NEAR(s.weight.x, 0.2 / pk, 1e-5 * 0.2 / pk);
+          continue;
+        }
+        vec3 f = bsdf_eval(&b, wo, s.wi, s.part);
+        double want = f.y * s.wi.z / (pk * s.pdf);
+        double tol = s.part == PART_LOBE ? lobe_tol(n, lobe_one_minus_cos(wo, s.wi)) : 1e-6;
+        ASSERT_NEAR(s.weight.y, want, (tol + 1e-5) * want) << "n = " << n << " part " << s.part;
+        double mix = 0.0;
+        for (int k = PART_DIFFUSE; k <= PART_LOBE; k <<= 1)
+          mix += bsdf_part_albedo(&b, k) / sum * bsdf_pdf(&b, wo, s.wi, k) / bsdf_part_albedo(&b, k);
+        ASSERT_NEAR(bsdf_pdf(&b, wo, s.wi, parts), mix, 1e-5 * mix) << "n = " << n;
+      }
     }
   }
 }
