@@ -28,7 +28,8 @@
  * that has made WALK_RR_DEPTH or more events after it, one more for the
  * throughput roulette.
  *
- * Two roulettes end paths. Photon paths and the photon methods' camera paths
+ * Two roulettes end paths (the second behind WALK_PT_THROUGHPUT_RR, off for
+ * now). Photon paths and the photon methods' camera paths
  * (walk_camera_start) keep method.md's: the BSDF part is chosen by albedo and
  * the path absorbed with the remaining probability (bsdf.h), a volume event
  * survives with min(1, max free-flight weight). The path tracer's camera
@@ -72,6 +73,16 @@
  * scattering events on, survival probability at most WALK_RR_QMAX. */
 #define WALK_RR_DEPTH 5
 #define WALK_RR_QMAX 1.0f
+/* 1: the path tracer's camera paths use the throughput roulette; 0 (for now):
+ * the albedo roulette like every other path. Off until
+ * StandardMethod.LayersMatchPathTracerSplit is understood: with it on, that
+ * test's pt reference fails its block tests at seeds 1000, 7 and 8 (a
+ * different caustic or diffuse layer each time, means within 0.97-1.04)
+ * while every pt test against analytic values, furnaces, ad_slab and Mitsuba
+ * passes (docs/performance.md, "Noise per sample"). */
+#ifndef WALK_PT_THROUGHPUT_RR
+#define WALK_PT_THROUGHPUT_RR 0
+#endif
 
 /* Where a PathVertex is. */
 #define VERTEX_NONE 0
@@ -148,7 +159,7 @@ QFN PathState walk_camera_start(const SceneView* s, vec3 o, vec3 d) {
 /* A path tracer's camera path: walk_camera_start under the throughput roulette. */
 QFN PathState walk_pt_start(const SceneView* s, vec3 o, vec3 d) {
   PathState w = walk_camera_start(s, o, d);
-  w.rr = 1;
+  w.rr = WALK_PT_THROUGHPUT_RR;
   return w;
 }
 
