@@ -45,7 +45,7 @@ typedef struct {
 /* The next camera sample of pixel pix (the megakernel's loop body start). */
 QFN void wf_start_sample(const SceneView* s, WfPath* P, int pix) {
   vec3 d = pt_camera_dir(s->p, pix, &P->rng);
-  P->w = walk_camera_start(s, V3(s->p->cam_pos), d);
+  P->w = walk_pt_start(s, V3(s->p->cam_pos), d);
   P->e = pt_estimate_start(V3(s->p->cam_pos));
 }
 

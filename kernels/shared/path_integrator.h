@@ -3,10 +3,11 @@
  * heuristic) against BSDF sampling. Every photon-map estimator is checked
  * against it (method.md section 7), so it is written plainly.
  *
- * Russian roulette is the choice of BSDF part by albedo (bsdf.h): a path is
- * absorbed with probability 1 - sum of part albedos, so throughput weights stay
- * near one and no separate throughput roulette is needed. Path length: one
- * rule for every integrator, path_depth.h (no depth limit by default). */
+ * Russian roulette: walk_pt_start's (path_walk.h): the choice of BSDF part by
+ * albedo like every path or, with WALK_PT_THROUGHPUT_RR, no absorption before
+ * WALK_RR_DEPTH events and then survival by throughput as Mitsuba 3's path
+ * integrator does. Path length: one rule for every integrator,
+ * path_depth.h (no depth limit by default). */
 #ifndef QUASAR_PATH_INTEGRATOR_H
 #define QUASAR_PATH_INTEGRATOR_H
 #include "path_walk.h"
@@ -83,11 +84,12 @@ QFN int nee_direct_sample(const SceneView* s, const SurfaceHit* sh, const Bsdf* 
   return 1;
 }
 
-/* The MIS weight of the light sample n's MIS parts against BSDF sampling. */
-QFN float nee_direct_mis(const SceneView* s, const Bsdf* b, vec3 wo_l, const NeeSample* n) {
+/* The MIS weight of the light sample n's MIS parts against BSDF sampling,
+ * whose pdf is that of the path's choice among pdf_parts (walk_parts). */
+QFN float nee_direct_mis(const SceneView* s, const Bsdf* b, vec3 wo_l, const NeeSample* n, int pdf_parts) {
   QG const Light* l = &s->lights[n->light];
   if (n->mis && !n->delta && !(l->flags & LIGHT_INVISIBLE))
-    return mis_power(n->pdf, bsdf_pdf(b, wo_l, n->wi_l, PART_DIFFUSE | PART_LOBE | PART_SPEC));
+    return mis_power(n->pdf, bsdf_pdf(b, wo_l, n->wi_l, pdf_parts));
   return 1.0f;
 }
 
@@ -102,19 +104,14 @@ QFN vec3 nee_direct_value(const NeeSample* n, vec3 tr, float w) {
  * is in (-1 vacuum); with media the shadow ray carries the transmittance
  * through index-matched boundaries (medium.h). */
 QFN vec3 nee_direct_parts(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
-                          int mis_parts, int med, Rng* rng, int* rays) {
+                          int mis_parts, int pdf_parts, int med, Rng* rng, int* rays) {
   NeeSample n;
   if (!nee_direct_sample(s, sh, b, f, wo_l, parts, mis_parts, med, rng, rays, &n)) return v3s(0.0f);
   vec3 tr = walk_shadow(s, n.o, n.d, n.dist, n.med);
   if (!(vmaxc(tr) > 0.0f)) return v3s(0.0f);
-  return nee_direct_value(&n, tr, nee_direct_mis(s, b, wo_l, &n));
+  return nee_direct_value(&n, tr, nee_direct_mis(s, b, wo_l, &n, pdf_parts));
 }
 
-/* Next-event estimation over `parts`, all of them under MIS (use_mis) or none. */
-QFN vec3 nee_direct(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
-                    int use_mis, int med, Rng* rng, int* rays) {
-  return nee_direct_parts(s, sh, b, f, wo_l, parts, use_mis ? parts : 0, med, rng, rays);
-}
 
 /* Next-event estimation at a volume point x in medium med, the ray arriving
  * along unit direction d: p_g(d . wi) Li Tr / pdf, with the MIS weight
@@ -262,14 +259,14 @@ QFN int pt_vertex(const SceneView* s, PtEstimate* e, PathState* w, PathVertex* v
       if (nee_direct_sample(s, &v->sh, &v->b, v->f, v->wo_l, PART_NONSPEC, PART_NONSPEC, w->med, rng, rays, &n)) {
         if (defer) {
           sh->n = n;
-          sh->w = nee_direct_mis(s, &v->b, v->wo_l, &n);
+          sh->w = nee_direct_mis(s, &v->b, v->wo_l, &n, walk_parts(w));
           sh->T = w->T;
           sh->cut = w->cut;
           sh->k = k;
           sh->live = 1;
         } else {
           vec3 tr = walk_shadow(s, n.o, n.d, n.dist, n.med);
-          if (vmaxc(tr) > 0.0f) nee = nee_direct_value(&n, tr, nee_direct_mis(s, &v->b, v->wo_l, &n));
+          if (vmaxc(tr) > 0.0f) nee = nee_direct_value(&n, tr, nee_direct_mis(s, &v->b, v->wo_l, &n, walk_parts(w)));
         }
       }
       if (!sh->live) pt_add(e, w->cut, k, vmul(w->T, nee));
@@ -282,7 +279,7 @@ QFN int pt_vertex(const SceneView* s, PtEstimate* e, PathState* w, PathVertex* v
       e->spec_run = 0;
     }
     /* MIS needs the pdf of the whole sampling strategy (all parts). */
-    e->last_pdf = v->bs.part == PART_SPEC ? 0.0f : bsdf_pdf(&v->b, v->wo_l, v->bs.wi, PART_DIFFUSE | PART_LOBE | PART_SPEC);
+    e->last_pdf = v->bs.part == PART_SPEC ? 0.0f : bsdf_pdf(&v->b, v->wo_l, v->bs.wi, walk_parts(w));
   }
   e->last_p = v->p;
   return 1;
@@ -292,7 +289,7 @@ QFN int pt_vertex(const SceneView* s, PtEstimate* e, PathState* w, PathVertex* v
  * shadow rays it traced added to *rays. */
 QFN PtEstimate path_trace_sample(const SceneView* s, vec3 o, vec3 d, Rng* rng, int* rays) {
   PtEstimate e = pt_estimate_start(o);
-  PathState w = walk_camera_start(s, o, d);
+  PathState w = walk_pt_start(s, o, d);
   PathVertex v;
   PtShadow sh;
   for (;;) {

@@ -313,7 +313,7 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
         mis_parts = parts_e0 & (PHOTON_MIS_LAST_RAY || nd < p->bdd ? (fs_parts | fd_parts) : fs_parts);
         dst->v[LAYER_DIRECT] =
             vadd(dst->v[LAYER_DIRECT],
-                 vmul(w.T, nee_direct_parts(s, &v.sh, &v.b, v.f, v.wo_l, parts_e0, mis_parts, w.med, rng, &rays)));
+                 vmul(w.T, nee_direct_parts(s, &v.sh, &v.b, v.f, v.wo_l, parts_e0, mis_parts, walk_parts(&w), w.med, rng, &rays)));
       }
       gather_photons(s, ph, &v.sh, &v.b, v.f, v.wo_l, parts_e0, rule_parts(rule.eqc, fd_parts, fs_parts),
                      rule_parts(rule.ed, fd_parts, fs_parts), w.T, dst);
@@ -321,7 +321,7 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
     }
     /* Scatter: S, Fs or Fd chosen by albedo; Fd spends one unit of BDD. */
     if (!walk_scatter(s, &w, &v, rng)) break;
-    if (v.bs.part & mis_parts) mis_pdf = bsdf_pdf(&v.b, v.wo_l, v.bs.wi, PART_DIFFUSE | PART_LOBE | PART_SPEC);
+    if (v.bs.part & mis_parts) mis_pdf = bsdf_pdf(&v.b, v.wo_l, v.bs.wi, walk_parts(&w));
     if (v.bs.part != PART_SPEC && !(v.bs.part & fs_parts)) {
       nd += 1;
       if (nd > p->bdd) {
