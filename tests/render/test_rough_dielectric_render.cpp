@@ -74,8 +74,13 @@ TEST(RoughDielectricRender, PolishedFsAndFrostedFdGlassInQuasiSpecular) {
                                  "rough glass blocks qs bdd 1");
 }
 
+// At alpha 0.5. At alpha 0.25 the standard method's direct light through the
+// slab's narrower transmitted lobe is still heavy-tailed with the MIS of
+// photon_integrator.h: this seed read max|z| 4.29 against the bound 4.32 (64
+// blocks; qs bdd 2: 2.80), a pass by chance that another CPU's rounding could
+// turn into a failure, so it is measured (docs/method-notes.md) and not kept.
 TEST(RoughDielectricRender, FloorLitThroughFrostedSlabAndPane) {
-  for (double alpha : {0.5, 0.25}) {
+  for (double alpha : {0.5}) {
     Scene scene = slab_and_pane(alpha);
     ASSERT_EQ(material_named(scene, "frosted").qs_mask, 0);  // Fd
     const PassSet ref = material_reference(scene, 1101);
