@@ -5,18 +5,26 @@
  * loops
  *
  *     wf_generate                      every pixel of the tile starts its first sample
- *     while paths are queued:
- *       wf_extend   over the queue     closest hit (walk_extend)
- *       wf_shade    over the queue     walk_after_hit, pt_vertex: emission, light
+ *     while paths are queued (queue Q of n paths):
+ *       wf_extend   over Q             closest hit (walk_extend)
+ *       wf_shade    over Q             walk_after_hit, pt_vertex: emission, light
  *                                      sample (its shadow ray deferred), scattering;
- *                                      queues the path again, its shadow ray, or its end
- *       wf_shadow   over shadow rays   walk_shadow (occlusion), pt_shadow_resolve
- *       wf_finish   over ended paths   the sample into the pixel's sums; the next
- *                                      sample's camera ray, or the pixel's output
+ *                                      flags the path as going on, ending, with a shadow ray
+ *       wf_shadow   over Q             the flagged shadow rays: walk_shadow, pt_shadow_resolve
+ *       wf_finish   over Q             ended samples into the pixel's sums; the next
+ *                                      sample's camera ray, or the pixel's output;
+ *                                      go[j]: path Q[j] is in the next round
+ *       wf_compact  one work-item      the next Q: the paths with go[j], in Q's order,
+ *                                      and its length (the host's one read a round)
+ *
+ * Path state lives in word planes (structure of arrays): word k of path i's
+ * record of type T is b[k * cap + i], so a stage's loads and stores are
+ * indexed by the work-item and PoCL's work-group vectoriser can widen them
+ * (docs/performance.md, "Wavefront path tracer"). No stage appends with an
+ * atomic: queues are built by wf_compact in ascending path order.
  *
  * Each path (one per pixel of the tile) draws from its pixel's random stream
- * in the megakernel's order, so the two images agree to the last bit; the
- * order of paths in a queue (integer atomics) changes nothing in them.
+ * in the megakernel's order, so the two images agree to the last bit.
  * Media take the megakernel (the host chooses it): their free flights and
  * transmittance shadow rays are not staged here. */
 #include "shared/path_integrator.h"
@@ -25,121 +33,164 @@
 #error "path_wavefront.cl has no media: the renderer uses path_trace.cl for scenes with media"
 #endif
 
-/* One path's state between stages. */
-typedef struct {
-  Rng rng;
-  PathState w;
-  PtEstimate e;
-  PtPixel q;   /* the pixel's sums over this launch's finished samples */
-  int k;       /* samples of this launch begun */
-  int hit;     /* walk_extend's result, h its hit */
-  Hit h;
-} WfPath;
+/* wf_load_T / wf_store_T: record T of path i from / to its word planes b
+ * (cap paths a plane). Every record is made of 4-byte words (types.h). */
+#define WF_SOA(T)                                                                   \
+  QFN T wf_load_##T(__global const uint* b, int cap, int i) {                        \
+    T v;                                                                             \
+    uint* w = (uint*)&v;                                                             \
+    _Pragma("unroll") for (int k = 0; k < (int)(sizeof(T) / 4); ++k) w[k] = b[(size_t)k * cap + i]; \
+    return v;                                                                        \
+  }                                                                                  \
+  QFN void wf_store_##T(__global uint* b, int cap, int i, T v) {                     \
+    const uint* w = (const uint*)&v;                                                 \
+    _Pragma("unroll") for (int k = 0; k < (int)(sizeof(T) / 4); ++k) b[(size_t)k * cap + i] = w[k]; \
+  }
+WF_SOA(Rng)
+WF_SOA(PathState)
+WF_SOA(PtEstimate)
+WF_SOA(PtPixel)
+WF_SOA(Hit)
+WF_SOA(PtShadow)
 
-/* The queue counters the stages append to (integer atomics). */
-#define WF_COUNT_NEXT 0   /* paths to extend in the next round */
-#define WF_COUNT_SHADOW 1 /* shadow rays */
-#define WF_COUNT_END 2    /* paths whose sample ended */
-#define WF_COUNTS 3
+/* Word `word` of path i's record in planes b; WF_WORD(T, f) is field f's word. */
+#define WF_WORD(T, f) ((int)(__builtin_offsetof(T, f) / 4))
+QFN __global uint* wf_word(__global uint* b, int cap, int i, int word) { return b + (size_t)word * cap + i; }
+
+/* wf_shade's verdict on a path (flags[i]). */
+#define WF_GO 1     /* the path goes on: extend it next round */
+#define WF_SHADOW 2 /* its shadow ray is in the shadow planes */
+
+/* The state planes every stage receives (the host sets them in this order). */
+#define WF_STATE_ARGS                                                                          \
+  __global uint *rng_b, __global uint *w_b, __global uint *e_b, __global uint *q_b,            \
+      __global uint *h_b, __global uint *sh_b, __global int *k_b, __global int *hit_b,         \
+      __global int *flags, int cap
 
 /* The next camera sample of pixel pix (the megakernel's loop body start). */
-QFN void wf_start_sample(const SceneView* s, WfPath* P, int pix) {
-  vec3 d = pt_camera_dir(s->p, pix, &P->rng);
-  P->w = walk_pt_start(s, V3(s->p->cam_pos), d);
-  P->e = pt_estimate_start(V3(s->p->cam_pos));
+QFN void wf_start_sample(const SceneView* s, Rng* rng, PathState* w, PtEstimate* e, int pix) {
+  vec3 d = pt_camera_dir(s->p, pix, rng);
+  *w = walk_pt_start(s, V3(s->p->cam_pos), d);
+  *e = pt_estimate_start(V3(s->p->cam_pos));
 }
 
 /* The sizes of the state records, for the host's buffers. */
 __kernel void wf_sizes(__global int* out) {
   if (get_global_id(0) != 0) return;
-  out[0] = (int)sizeof(WfPath);
-  out[1] = (int)sizeof(PtShadow);
+  out[0] = (int)sizeof(Rng);
+  out[1] = (int)sizeof(PathState);
+  out[2] = (int)sizeof(PtEstimate);
+  out[3] = (int)sizeof(PtPixel);
+  out[4] = (int)sizeof(Hit);
+  out[5] = (int)sizeof(PtShadow);
 }
 
-__kernel void wf_generate(SCENE_VIEW_ARGS, __global WfPath* paths, __global int* queue) {
+__kernel void wf_generate(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global int* queue) {
   int i = get_global_id(0);
   if (i >= params->tile_count) return;
   SceneView s = SCENE_VIEW_FROM_ARGS();
   int pix = params->tile_offset + i;
-  WfPath P;
-  P.rng = rng_make((uint)params->seed, (uint)params->pass, (uint)pix, RNG_DOMAIN_CAMERA);
-  P.q = pt_pixel_start();
-  P.k = 1;
-  wf_start_sample(&s, &P, pix);
-  paths[i] = P;
+  Rng rng = rng_make((uint)params->seed, (uint)params->pass, (uint)pix, RNG_DOMAIN_CAMERA);
+  PathState w;
+  PtEstimate e;
+  wf_start_sample(&s, &rng, &w, &e, pix);
+  wf_store_Rng(rng_b, cap, i, rng);
+  wf_store_PathState(w_b, cap, i, w);
+  wf_store_PtEstimate(e_b, cap, i, e);
+  wf_store_PtPixel(q_b, cap, i, pt_pixel_start());
+  k_b[i] = 1;
   queue[i] = i;
 }
 
-__kernel void wf_extend(SCENE_VIEW_ARGS, __global WfPath* paths, __global const int* queue, int n) {
-  int j = get_global_id(0);
-  if (j >= n) return;
-  SceneView s = SCENE_VIEW_FROM_ARGS();
-  __global WfPath* P = &paths[queue[j]];
-  PathState w = P->w;
-  Hit h;
-  P->hit = walk_extend(&s, &w, &h);
-  P->h = h;
-  P->w.steps = w.steps;
-  P->w.rays = w.rays;
-}
-
-__kernel void wf_shade(SCENE_VIEW_ARGS, __global WfPath* paths, __global PtShadow* shadows,
-                       __global const int* queue, int n, __global int* next, __global int* shadow_queue,
-                       __global int* ended, volatile __global int* counts) {
+__kernel void wf_extend(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global const int* queue, int n) {
   int j = get_global_id(0);
   if (j >= n) return;
   SceneView s = SCENE_VIEW_FROM_ARGS();
   int id = queue[j];
-  __global WfPath* P = &paths[id];
-  PathState w = P->w;
-  PtEstimate e = P->e;
-  Rng rng = P->rng;
-  int rays = P->q.rays;
+  PathState w = wf_load_PathState(w_b, cap, id);
+  Hit h;
+  hit_b[id] = walk_extend(&s, &w, &h);
+  wf_store_Hit(h_b, cap, id, h);
+  /* walk_extend changes only these two. */
+  *wf_word(w_b, cap, id, WF_WORD(PathState, steps)) = (uint)w.steps;
+  *wf_word(w_b, cap, id, WF_WORD(PathState, rays)) = (uint)w.rays;
+}
+
+__kernel void wf_shade(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global const int* queue, int n) {
+  int j = get_global_id(0);
+  if (j >= n) return;
+  SceneView s = SCENE_VIEW_FROM_ARGS();
+  int id = queue[j];
+  PathState w = wf_load_PathState(w_b, cap, id);
+  PtEstimate e = wf_load_PtEstimate(e_b, cap, id);
+  Rng rng = wf_load_Rng(rng_b, cap, id);
+  __global uint* rays = wf_word(q_b, cap, id, WF_WORD(PtPixel, rays));
+  int nrays = (int)*rays;
   PathVertex v;
   PtShadow sh;
-  int ev = walk_after_hit(&s, &w, &v, P->hit, P->h, &rng);
-  int go = pt_vertex(&s, &e, &w, &v, ev, &rng, &rays, &sh, 1);
-  P->w = w;
-  P->e = e;
-  P->rng = rng;
-  P->q.rays = rays;
-  if (sh.live) {
-    shadows[id] = sh;
-    shadow_queue[atomic_inc(&counts[WF_COUNT_SHADOW])] = id;
-  }
-  if (go) next[atomic_inc(&counts[WF_COUNT_NEXT])] = id;
-  else ended[atomic_inc(&counts[WF_COUNT_END])] = id;
+  int ev = walk_after_hit(&s, &w, &v, hit_b[id], wf_load_Hit(h_b, cap, id), &rng);
+  int go = pt_vertex(&s, &e, &w, &v, ev, &rng, &nrays, &sh, 1);
+  wf_store_PathState(w_b, cap, id, w);
+  wf_store_PtEstimate(e_b, cap, id, e);
+  wf_store_Rng(rng_b, cap, id, rng);
+  *rays = (uint)nrays;
+  if (sh.live) wf_store_PtShadow(sh_b, cap, id, sh);
+  flags[id] = (go ? WF_GO : 0) | (sh.live ? WF_SHADOW : 0);
 }
 
-__kernel void wf_shadow(SCENE_VIEW_ARGS, __global WfPath* paths, __global const PtShadow* shadows,
-                        __global const int* queue, int n) {
+__kernel void wf_shadow(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global const int* queue, int n) {
   int j = get_global_id(0);
   if (j >= n) return;
-  SceneView s = SCENE_VIEW_FROM_ARGS();
   int id = queue[j];
-  PtShadow sh = shadows[id];
+  if (!(flags[id] & WF_SHADOW)) return;
+  SceneView s = SCENE_VIEW_FROM_ARGS();
+  PtShadow sh = wf_load_PtShadow(sh_b, cap, id);
   vec3 tr = walk_shadow(&s, sh.n.o, sh.n.d, sh.n.dist, sh.n.med);
-  PtEstimate e = paths[id].e;
+  PtEstimate e = wf_load_PtEstimate(e_b, cap, id);
   pt_shadow_resolve(&e, &sh, tr);
-  paths[id].e = e;
+  wf_store_PtEstimate(e_b, cap, id, e);
 }
 
-__kernel void wf_finish(SCENE_VIEW_ARGS, __global WfPath* paths, __global const int* queue, int n,
-                        __global int* next, volatile __global int* counts, __global float* out, __global int* bad,
-                        __global int* rays_out) {
+__kernel void wf_finish(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global const int* queue, int n, __global int* go,
+                        __global float* out, __global int* bad, __global int* rays_out) {
   int j = get_global_id(0);
   if (j >= n) return;
-  SceneView s = SCENE_VIEW_FROM_ARGS();
   int id = queue[j];
-  WfPath P = paths[id];
-  P.q.rays += P.w.rays;
-  pt_pixel_add(&P.q, &P.e);
-  if (P.k < params->spp) {
-    P.k += 1;
-    wf_start_sample(&s, &P, params->tile_offset + id);
-    next[atomic_inc(&counts[WF_COUNT_NEXT])] = id;
-  } else {
-    pt_pixel_write(&P.q, params->spp, out, bad, rays_out, id);
+  if (flags[id] & WF_GO) {
+    go[j] = 1;
+    return;
   }
-  paths[id] = P;
+  SceneView s = SCENE_VIEW_FROM_ARGS();
+  PtPixel q = wf_load_PtPixel(q_b, cap, id);
+  PtEstimate e = wf_load_PtEstimate(e_b, cap, id);
+  int k = k_b[id];
+  q.rays += (int)*wf_word(w_b, cap, id, WF_WORD(PathState, rays));
+  pt_pixel_add(&q, &e);
+  wf_store_PtPixel(q_b, cap, id, q);
+  if (k < params->spp) {
+    Rng rng = wf_load_Rng(rng_b, cap, id);
+    PathState w;
+    wf_start_sample(&s, &rng, &w, &e, params->tile_offset + id);
+    wf_store_Rng(rng_b, cap, id, rng);
+    wf_store_PathState(w_b, cap, id, w);
+    wf_store_PtEstimate(e_b, cap, id, e);
+    k_b[id] = k + 1;
+    go[j] = 1;
+  } else {
+    pt_pixel_write(&q, params->spp, out, bad, rays_out, id);
+    go[j] = 0;
+  }
+}
+
+/* The next round's queue: the paths of queue with go[j], in queue's order;
+ * count[0] its length. One work-item: a serial pass over n flags costs
+ * about a microsecond per thousand paths, against milliseconds a stage. */
+__kernel void wf_compact(__global const int* queue, int n, __global const int* go, __global int* next,
+                         __global int* count) {
+  if (get_global_id(0) != 0) return;
+  int c = 0;
+  for (int j = 0; j < n; ++j) {
+    if (go[j]) next[c++] = queue[j];
+  }
+  count[0] = c;
 }

@@ -13,22 +13,34 @@ WavefrontTracer::WavefrontTracer(ClContext& cl, const DeviceScene& dev, const st
   shade_ = cl::Kernel(prog_, "wf_shade");
   shadow_ = cl::Kernel(prog_, "wf_shadow");
   finish_ = cl::Kernel(prog_, "wf_finish");
+  compact_ = cl::Kernel(prog_, "wf_compact");
   local_ = work_group_size(shade_, cl_);
   // The state records' sizes as the device compiler lays them out.
   cl::Kernel sizes(prog_, "wf_sizes");
-  cl::Buffer sizes_buf = cl_.buffer("wavefront record sizes", 2 * sizeof(cl_int));
+  cl::Buffer sizes_buf = cl_.buffer("wavefront record sizes", kRecords * sizeof(cl_int));
   sizes.setArg(0, sizes_buf);
   auto& q = cl_.queue();
   q.enqueueNDRangeKernel(sizes, cl::NullRange, cl::NDRange(1), cl::NullRange);
-  cl_int sz[2] = {0, 0};
+  cl_int sz[kRecords] = {};
   q.enqueueReadBuffer(sizes_buf, CL_TRUE, 0, sizeof sz, sz);
+  cap_ = tile_pixels;
   const size_t n = (size_t)tile_pixels;
-  paths_ = cl_.buffer("wavefront path states", n * (size_t)sz[0]);
-  shadows_ = cl_.buffer("wavefront shadow rays", n * (size_t)sz[1]);
+  for (int r = 0; r < kRecords; ++r) records_[r] = cl_.buffer("wavefront path records", n * (size_t)sz[r]);
+  samples_ = cl_.buffer("wavefront samples begun", n * sizeof(cl_int));
+  hit_ = cl_.buffer("wavefront hit results", n * sizeof(cl_int));
+  flags_ = cl_.buffer("wavefront path flags", n * sizeof(cl_int));
   for (auto& b : queue_) b = cl_.buffer("wavefront path queue", n * sizeof(cl_int));
-  shadow_queue_ = cl_.buffer("wavefront shadow queue", n * sizeof(cl_int));
-  ended_ = cl_.buffer("wavefront ended queue", n * sizeof(cl_int));
-  counts_ = cl_.buffer("wavefront queue counts", 3 * sizeof(cl_int));
+  go_ = cl_.buffer("wavefront next-round flags", n * sizeof(cl_int));
+  count_ = cl_.buffer("wavefront queue length", sizeof(cl_int));
+}
+
+int WavefrontTracer::set_state(cl::Kernel& k, int a) {
+  for (auto& b : records_) k.setArg(a++, b);
+  k.setArg(a++, samples_);
+  k.setArg(a++, hit_);
+  k.setArg(a++, flags_);
+  k.setArg(a++, (cl_int)cap_);
+  return a;
 }
 
 int WavefrontTracer::trace(cl::Buffer& params_buf, int tile_count, const cl::Buffer& out, const cl::Buffer& bad,
@@ -37,54 +49,36 @@ int WavefrontTracer::trace(cl::Buffer& params_buf, int tile_count, const cl::Buf
   auto launch = [&](cl::Kernel& k, int n) {
     q.enqueueNDRangeKernel(k, cl::NullRange, global_size(n, local_), cl::NDRange(local_));
   };
-  int a = dev_.set_args(generate_, params_buf);
-  generate_.setArg(a, paths_);
-  generate_.setArg(a + 1, queue_[0]);
+  int a = set_state(generate_, dev_.set_args(generate_, params_buf));
+  generate_.setArg(a, queue_[0]);
   launch(generate_, tile_count);
   int n = tile_count, cur = 0, rounds = 0;
-  // counts: paths queued for the next round, shadow rays, ended samples (path_wavefront.cl, WF_COUNT_*).
-  cl_int counts[3];
   while (n > 0) {
-    static const cl_int zero[3] = {0, 0, 0};
-    q.enqueueWriteBuffer(counts_, CL_FALSE, 0, sizeof zero, zero);
-    a = dev_.set_args(extend_, params_buf);
-    extend_.setArg(a, paths_);
-    extend_.setArg(a + 1, queue_[cur]);
-    extend_.setArg(a + 2, (cl_int)n);
-    launch(extend_, n);
-    a = dev_.set_args(shade_, params_buf);
-    shade_.setArg(a, paths_);
-    shade_.setArg(a + 1, shadows_);
-    shade_.setArg(a + 2, queue_[cur]);
-    shade_.setArg(a + 3, (cl_int)n);
-    shade_.setArg(a + 4, queue_[1 - cur]);
-    shade_.setArg(a + 5, shadow_queue_);
-    shade_.setArg(a + 6, ended_);
-    shade_.setArg(a + 7, counts_);
-    launch(shade_, n);
-    q.enqueueReadBuffer(counts_, CL_TRUE, 0, sizeof counts, counts);
-    if (counts[1] > 0) {
-      a = dev_.set_args(shadow_, params_buf);
-      shadow_.setArg(a, paths_);
-      shadow_.setArg(a + 1, shadows_);
-      shadow_.setArg(a + 2, shadow_queue_);
-      shadow_.setArg(a + 3, counts[1]);
-      launch(shadow_, counts[1]);
+    // Every stage runs over this round's queue; shadow and finish act on the
+    // paths shade flagged (path_wavefront.cl).
+    for (cl::Kernel* k : {&extend_, &shade_, &shadow_}) {
+      a = set_state(*k, dev_.set_args(*k, params_buf));
+      k->setArg(a, queue_[cur]);
+      k->setArg(a + 1, (cl_int)n);
+      launch(*k, n);
     }
-    if (counts[2] > 0) {
-      a = dev_.set_args(finish_, params_buf);
-      finish_.setArg(a, paths_);
-      finish_.setArg(a + 1, ended_);
-      finish_.setArg(a + 2, counts[2]);
-      finish_.setArg(a + 3, queue_[1 - cur]);
-      finish_.setArg(a + 4, counts_);
-      finish_.setArg(a + 5, out);
-      finish_.setArg(a + 6, bad);
-      finish_.setArg(a + 7, rays);
-      launch(finish_, counts[2]);
-      q.enqueueReadBuffer(counts_, CL_TRUE, 0, sizeof(cl_int), counts);
-    }
-    n = counts[0];
+    a = set_state(finish_, dev_.set_args(finish_, params_buf));
+    finish_.setArg(a, queue_[cur]);
+    finish_.setArg(a + 1, (cl_int)n);
+    finish_.setArg(a + 2, go_);
+    finish_.setArg(a + 3, out);
+    finish_.setArg(a + 4, bad);
+    finish_.setArg(a + 5, rays);
+    launch(finish_, n);
+    compact_.setArg(0, queue_[cur]);
+    compact_.setArg(1, (cl_int)n);
+    compact_.setArg(2, go_);
+    compact_.setArg(3, queue_[1 - cur]);
+    compact_.setArg(4, count_);
+    q.enqueueNDRangeKernel(compact_, cl::NullRange, cl::NDRange(1), cl::NullRange);
+    cl_int next = 0;
+    q.enqueueReadBuffer(count_, CL_TRUE, 0, sizeof next, &next);
+    n = next;
     cur = 1 - cur;
     rounds += 1;
   }

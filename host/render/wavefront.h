@@ -19,7 +19,8 @@ class WavefrontTracer {
 
   // Traces one tile: `params` (already on the device in params_buf) names
   // the tile; writes out, bad and rays as kernels/path_trace.cl does.
-  // Returns the rounds (extend, shade, shadow, finish) it took. Per-stage
+  // Returns the rounds (extend, shade, shadow, finish, compact; one
+  // blocking read of the next queue's length each) it took. Per-stage
   // device times: scripts/kernel-times.sh (the kernels are wf_*).
   int trace(cl::Buffer& params_buf, int tile_count, const cl::Buffer& out, const cl::Buffer& bad,
             const cl::Buffer& rays);
@@ -28,8 +29,15 @@ class WavefrontTracer {
   ClContext& cl_;
   const DeviceScene& dev_;
   cl::Program prog_;
-  cl::Kernel generate_, extend_, shade_, shadow_, finish_;
-  cl::Buffer paths_, shadows_, queue_[2], shadow_queue_, ended_, counts_;
+  // Sets the state planes (path_wavefront.cl, WF_STATE_ARGS) from argument a; returns the next.
+  int set_state(cl::Kernel& k, int a);
+  cl::Kernel generate_, extend_, shade_, shadow_, finish_, compact_;
+  // Word planes of the path records (Rng, PathState, PtEstimate, PtPixel,
+  // Hit, PtShadow), then the samples begun, the hit result and the flags.
+  static constexpr int kRecords = 6;
+  cl::Buffer records_[kRecords], samples_, hit_, flags_;
+  cl::Buffer queue_[2], go_, count_;
+  int cap_ = 0;
   size_t local_ = 64;
 };
 

@@ -163,7 +163,9 @@ QFN PtEstimate pt_estimate_start(vec3 o) {
   e.L = v3s(0.0f);
   e.Lemit = v3s(0.0f);
   e.Lcut = v3s(0.0f);
-  for (int k = 0; k < 3; ++k) e.Ls[k] = v3s(0.0f);
+  /* No loops in these three functions: a loop inside a wavefront stage keeps
+   * PoCL from vectorising it across work-items (docs/performance.md). */
+  e.Ls[0] = e.Ls[1] = e.Ls[2] = v3s(0.0f);
   e.nd = 0;
   e.spec_run = 0;
   e.last_pdf = 0.0f;
@@ -327,7 +329,9 @@ QFN void pt_pixel_add(PtPixel* q, const PtEstimate* e) {
     q->sum = vadd(q->sum, beauty);
     q->sum_e = vadd(q->sum_e, e->Lemit);
     q->sum_cut = vadd(q->sum_cut, e->Lcut);
-    for (int k = 0; k < 3; ++k) q->sum_s[k] = vadd(q->sum_s[k], e->Ls[k]);
+    q->sum_s[0] = vadd(q->sum_s[0], e->Ls[0]);
+    q->sum_s[1] = vadd(q->sum_s[1], e->Ls[1]);
+    q->sum_s[2] = vadd(q->sum_s[2], e->Ls[2]);
   } else {
     q->nbad += 1;
   }
@@ -341,12 +345,15 @@ QFN vec3 pt_camera_dir(QC const RenderParams* p, int pix, Rng* rng) {
   return camera_ray_dir(p, pix % p->width, pix / p->width, jx, jy);
 }
 
+QSTATIC_ASSERT(pt_pixel_write_layers, LAYER_COUNT == 8); /* pt_pixel_write names each layer */
 /* Writes the launch's mean of pixel i of the tile (params->spp samples):
  * LAYER_COUNT * 3 floats at out, the counts at bad[2 i], bad[2 i + 1] and rays_out[i]. */
 QFN void pt_pixel_write(const PtPixel* q, int spp, QG float* out, QG int* bad, QG int* rays_out, int i) {
   float inv = 1.0f / (float)spp;
   QG float* o = out + (size_t)i * (LAYER_COUNT * 3);
-  for (int c = 0; c < LAYER_COUNT * 3; ++c) o[c] = 0.0f;
+  /* Every layer is written (none by a loop: pt_estimate_start). */
+  vstore3(o + 3 * LAYER_EQC, v3s(0.0f));
+  vstore3(o + 3 * LAYER_BIAS, v3s(0.0f));
   vstore3(o + 3 * LAYER_BEAUTY, vscale(q->sum, inv));
   vstore3(o + 3 * LAYER_EMIT, vscale(q->sum_e, inv));
   /* The reflected light split as the standard method's layers at params->bdd
