@@ -17,11 +17,9 @@
  *       wf_compact  one work-item      the next Q: the paths with go[j], in Q's order,
  *                                      and its length (the host's one read a round)
  *
- * Path state lives in word planes (structure of arrays): word k of path i's
- * record of type T is b[k * cap + i], so a stage's loads and stores are
- * indexed by the work-item and PoCL's work-group vectoriser can widen them
- * (docs/performance.md, "Wavefront path tracer"). No stage appends with an
- * atomic: queues are built by wf_compact in ascending path order.
+ * Path state: one buffer per record type (WF_LAYOUT_SOA below: word planes
+ * or whole records). No stage appends with an atomic: queues are built by
+ * wf_compact in ascending path order.
  *
  * Each path (one per pixel of the tile) draws from its pixel's random stream
  * in the megakernel's order, so the two images agree to the last bit.
@@ -33,29 +31,46 @@
 #error "path_wavefront.cl has no media: the renderer uses path_trace.cl for scenes with media"
 #endif
 
-/* wf_load_T / wf_store_T: record T of path i from / to its word planes b
- * (cap paths a plane). Every record is made of 4-byte words (types.h). */
-#define WF_SOA(T)                                                                   \
-  QFN T wf_load_##T(__global const uint* b, int cap, int i) {                        \
-    T v;                                                                             \
-    uint* w = (uint*)&v;                                                             \
-    _Pragma("unroll") for (int k = 0; k < (int)(sizeof(T) / 4); ++k) w[k] = b[(size_t)k * cap + i]; \
-    return v;                                                                        \
-  }                                                                                  \
-  QFN void wf_store_##T(__global uint* b, int cap, int i, T v) {                     \
-    const uint* w = (const uint*)&v;                                                 \
-    _Pragma("unroll") for (int k = 0; k < (int)(sizeof(T) / 4); ++k) b[(size_t)k * cap + i] = w[k]; \
-  }
-WF_SOA(Rng)
-WF_SOA(PathState)
-WF_SOA(PtEstimate)
-WF_SOA(PtPixel)
-WF_SOA(Hit)
-WF_SOA(PtShadow)
+/* The layout of the path records. WF_LAYOUT_SOA 1: word planes (structure
+ * of arrays), word k of path i's record at b[k * cap + i], so that loads and
+ * stores are indexed by the work-item and could be widened across work-items
+ * (cap: the tile's paths and a cache line of padding, host/render/wavefront.cpp);
+ * 0: one record after the other (array of structures), word k at
+ * b[i * words + k]. On PoCL no stage is widened either way (the SLP-vectorised
+ * vec3 code, docs/performance.md), and the records' scattered words cost the
+ * scalar stages more than contiguous records: measured there. */
+#ifndef WF_LAYOUT_SOA
+#define WF_LAYOUT_SOA 0
+#endif
+QFN size_t wf_index(int cap, int i, int words, int k) {
+  return WF_LAYOUT_SOA ? (size_t)k * cap + i : (size_t)i * words + k;
+}
 
-/* Word `word` of path i's record in planes b; WF_WORD(T, f) is field f's word. */
-#define WF_WORD(T, f) ((int)(__builtin_offsetof(T, f) / 4))
-QFN __global uint* wf_word(__global uint* b, int cap, int i, int word) { return b + (size_t)word * cap + i; }
+/* wf_load_T / wf_store_T: record T of path i from / to b. Every record is
+ * made of 4-byte words (types.h). */
+#define WF_RECORD(T)                                                                                       \
+  QFN T wf_load_##T(__global const uint* b, int cap, int i) {                                              \
+    T v;                                                                                                   \
+    uint* w = (uint*)&v;                                                                                   \
+    const int words = (int)(sizeof(T) / 4);                                                                \
+    _Pragma("unroll") for (int k = 0; k < words; ++k) w[k] = b[wf_index(cap, i, words, k)];                \
+    return v;                                                                                              \
+  }                                                                                                        \
+  QFN void wf_store_##T(__global uint* b, int cap, int i, T v) {                                           \
+    const uint* w = (const uint*)&v;                                                                       \
+    const int words = (int)(sizeof(T) / 4);                                                                \
+    _Pragma("unroll") for (int k = 0; k < words; ++k) b[wf_index(cap, i, words, k)] = w[k];                \
+  }
+WF_RECORD(Rng)
+WF_RECORD(PathState)
+WF_RECORD(PtEstimate)
+WF_RECORD(PtPixel)
+WF_RECORD(Hit)
+WF_RECORD(PtShadow)
+
+/* Field f of path i's record of type T in b, as a word. */
+#define WF_FIELD(T, b, cap, i, f) \
+  (b)[wf_index(cap, i, (int)(sizeof(T) / 4), (int)(__builtin_offsetof(T, f) / 4))]
 
 /* wf_shade's verdict on a path (flags[i]). */
 #define WF_GO 1     /* the path goes on: extend it next round */
@@ -112,8 +127,8 @@ __kernel void wf_extend(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global const int* queu
   hit_b[id] = walk_extend(&s, &w, &h);
   wf_store_Hit(h_b, cap, id, h);
   /* walk_extend changes only these two. */
-  *wf_word(w_b, cap, id, WF_WORD(PathState, steps)) = (uint)w.steps;
-  *wf_word(w_b, cap, id, WF_WORD(PathState, rays)) = (uint)w.rays;
+  WF_FIELD(PathState, w_b, cap, id, steps) = (uint)w.steps;
+  WF_FIELD(PathState, w_b, cap, id, rays) = (uint)w.rays;
 }
 
 __kernel void wf_shade(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global const int* queue, int n) {
@@ -124,8 +139,7 @@ __kernel void wf_shade(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global const int* queue
   PathState w = wf_load_PathState(w_b, cap, id);
   PtEstimate e = wf_load_PtEstimate(e_b, cap, id);
   Rng rng = wf_load_Rng(rng_b, cap, id);
-  __global uint* rays = wf_word(q_b, cap, id, WF_WORD(PtPixel, rays));
-  int nrays = (int)*rays;
+  int nrays = (int)WF_FIELD(PtPixel, q_b, cap, id, rays);
   PathVertex v;
   PtShadow sh;
   int ev = walk_after_hit(&s, &w, &v, hit_b[id], wf_load_Hit(h_b, cap, id), &rng);
@@ -133,7 +147,7 @@ __kernel void wf_shade(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global const int* queue
   wf_store_PathState(w_b, cap, id, w);
   wf_store_PtEstimate(e_b, cap, id, e);
   wf_store_Rng(rng_b, cap, id, rng);
-  *rays = (uint)nrays;
+  WF_FIELD(PtPixel, q_b, cap, id, rays) = (uint)nrays;
   if (sh.live) wf_store_PtShadow(sh_b, cap, id, sh);
   flags[id] = (go ? WF_GO : 0) | (sh.live ? WF_SHADOW : 0);
 }
@@ -164,7 +178,7 @@ __kernel void wf_finish(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global const int* queu
   PtPixel q = wf_load_PtPixel(q_b, cap, id);
   PtEstimate e = wf_load_PtEstimate(e_b, cap, id);
   int k = k_b[id];
-  q.rays += (int)*wf_word(w_b, cap, id, WF_WORD(PathState, rays));
+  q.rays += (int)WF_FIELD(PathState, w_b, cap, id, rays);
   pt_pixel_add(&q, &e);
   wf_store_PtPixel(q_b, cap, id, q);
   if (k < params->spp) {

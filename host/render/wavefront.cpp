@@ -23,9 +23,15 @@ WavefrontTracer::WavefrontTracer(ClContext& cl, const DeviceScene& dev, const st
   q.enqueueNDRangeKernel(sizes, cl::NullRange, cl::NDRange(1), cl::NullRange);
   cl_int sz[kRecords] = {};
   q.enqueueReadBuffer(sizes_buf, CL_TRUE, 0, sizeof sz, sz);
-  cap_ = tile_pixels;
+  // The words of one path's record lie a plane apart. A plane of a multiple
+  // of 4 KiB would put them all in one cache set (64 K paths: 80 words in
+  // one set of an 8-way L1, every store a miss; measured 14x slower
+  // generate): the stride is a cache line more than the tile's pixels, so
+  // word k of a record lies k lines further along the sets.
+  cap_ = (tile_pixels + 15) / 16 * 16 + 16;
   const size_t n = (size_t)tile_pixels;
-  for (int r = 0; r < kRecords; ++r) records_[r] = cl_.buffer("wavefront path records", n * (size_t)sz[r]);
+  for (int r = 0; r < kRecords; ++r)
+    records_[r] = cl_.buffer("wavefront path records", (size_t)cap_ * (size_t)sz[r]);
   samples_ = cl_.buffer("wavefront samples begun", n * sizeof(cl_int));
   hit_ = cl_.buffer("wavefront hit results", n * sizeof(cl_int));
   flags_ = cl_.buffer("wavefront path flags", n * sizeof(cl_int));
