@@ -6,6 +6,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <cfloat>
 #include <climits>
 #include <cmath>
 #include <cstdint>
@@ -22,9 +23,11 @@ namespace {
 
 // Subtrees smaller than this are built by one task.
 constexpr long long kParallelGrain = 1 << 15;
-// Subtrees at least this large also split their two partitions between tasks.
-constexpr long long kParallelPartition = 1 << 20;
-// Photons per block of the parallel loops and of the radix sort's histograms.
+// Subtrees at least this large also split their node's partition between tasks.
+constexpr long long kParallelPartition = 1 << 17;
+// Subtrees at most this large are built by nth_element (small_subtree).
+constexpr long long kSmallSubtree = 8;
+// Photons per block of the parallel loops and of a large node's histograms.
 constexpr long long kBlock = 1 << 16;
 
 void check_input(const std::vector<Photon>& photons) {
@@ -33,206 +36,252 @@ void check_input(const std::vector<Photon>& photons) {
   tbb::parallel_for(tbb::blocked_range<size_t>(0, photons.size(), kBlock), [&](const tbb::blocked_range<size_t>& r) {
     for (size_t i = r.begin(); i < r.end(); ++i)
       for (int a = 0; a < 3; ++a)
-        // A NaN has no place in an order (nth_element's strict weak order, the radix keys).
+        // A NaN has no place in an order (nth_element's strict weak order).
         if (!std::isfinite(photons[i].pos[a]))
           throw std::invalid_argument("build_photon_kdtree: photon " + std::to_string(i) +
                                       " has a non-finite position");
   });
 }
 
-// ---- The presorted build ----------------------------------------------------
+// ---- The selection build ---------------------------------------------------
 
-// A float as an unsigned integer in the same order, -0 and +0 the same key.
-uint32_t order_key(float f) {
-  if (f == 0.0f) f = 0.0f;
-  uint32_t u;
-  std::memcpy(&u, &f, 4);
-  return (u & 0x80000000u) ? ~u : (u | 0x80000000u);
-}
-
-float key_value(uint32_t k) {
-  uint32_t u = (k & 0x80000000u) ? (k & 0x7fffffffu) : ~k;
-  float f;
-  std::memcpy(&f, &u, 4);
-  return f;
-}
-
-// A photon as the build moves it: its coordinates as order keys and its
-// index. On axis a photons are ordered by (k[a], idx), one 64-bit compare.
-struct SortKey {
-  uint32_t k[3];
-  uint32_t idx;
-};
-
-uint64_t order_of(const SortKey& e, int axis) { return (uint64_t)e.k[axis] << 32 | e.idx; }
-
-// Stable LSD radix sorts of in[0, n) on k[0], k[1] and k[2] (3 digits of 11
-// bits each), in parallel over blocks: per-block histograms, one prefix sum
-// in (digit, block) order, each block scatters its keys in order. The first
-// digit of all three axes is counted in one read of `in` and scattered in
-// another (to out[0..2]); the other two digits per axis go out -> tmp -> out.
-// tmp[a] may be `in` itself (it is no longer read then).
-void radix_sort3(const SortKey* in, SortKey* const out[3], SortKey* const tmp[3], long long n) {
-  constexpr int kBits = 11, kDigits = 1 << kBits;
-  constexpr uint32_t kMask = kDigits - 1;
-  const long long blocks = (n + kBlock - 1) / kBlock;
-  std::vector<uint32_t> offs[3];
-  for (auto& o : offs) o.assign((size_t)(blocks * kDigits), 0u);
-  auto prefix = [&](std::vector<uint32_t>& o) {
-    uint32_t sum = 0;
-    for (int d = 0; d < kDigits; ++d)
-      for (long long b = 0; b < blocks; ++b) {
-        uint32_t c = o[(size_t)(b * kDigits + d)];
-        o[(size_t)(b * kDigits + d)] = sum;
-        sum += c;
-      }
-  };
-  tbb::parallel_for((long long)0, blocks, [&](long long b) {
-    uint32_t* h[3] = {&offs[0][(size_t)(b * kDigits)], &offs[1][(size_t)(b * kDigits)], &offs[2][(size_t)(b * kDigits)]};
-    for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i)
-      for (int a = 0; a < 3; ++a) ++h[a][in[i].k[a] & kMask];
-  });
-  for (auto& o : offs) prefix(o);
-  tbb::parallel_for((long long)0, blocks, [&](long long b) {
-    uint32_t* o[3] = {&offs[0][(size_t)(b * kDigits)], &offs[1][(size_t)(b * kDigits)], &offs[2][(size_t)(b * kDigits)]};
-    for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i) {
-      const SortKey x = in[i];
-      for (int a = 0; a < 3; ++a) out[a][o[a][x.k[a] & kMask]++] = x;
-    }
-  });
-  for (int a = 0; a < 3; ++a) {
-    std::vector<uint32_t>& off = offs[a];
-    const SortKey* src = out[a];
-    SortKey* dst[2] = {tmp[a], out[a]};
-    for (int pass = 1; pass < 3; ++pass) {
-      const int shift = pass * kBits;
-      std::fill(off.begin(), off.end(), 0u);
-      tbb::parallel_for((long long)0, blocks, [&](long long b) {
-        uint32_t* h = &off[(size_t)(b * kDigits)];
-        for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i) ++h[(src[i].k[a] >> shift) & kMask];
-      });
-      prefix(off);
-      SortKey* to = dst[pass - 1];
-      tbb::parallel_for((long long)0, blocks, [&](long long b) {
-        uint32_t* o = &off[(size_t)(b * kDigits)];
-        for (long long i = b * kBlock, e = std::min(n, i + kBlock); i < e; ++i)
-          to[o[(src[i].k[a] >> shift) & kMask]++] = src[i];
-      });
-      src = to;
-    }
-  }
-}
-
-struct PresortedBuild {
-  SortKey* buf[2][3];     // per axis two arrays of n; a subtree's photons sorted on that axis
-  uint32_t* node_photon;  // out: the input index of each node's photon
-  uint8_t* node_axis;     // out: its split axis
-};
-
-// The photons of `in` (n of them, in order) that come before `split` on
-// `axis` go to lo[0, m) in order, those after it to hi[0, n - m - 1), the
-// median itself nowhere. Branch-free: every photon is written at both
-// cursors, the lower one going to a sink once its m are placed, the upper one
-// ending on hi[n - m - 1], a slot of this subtree nobody reads.
-void split_stable(const SortKey* in, long long n, int axis, uint64_t split, long long m, SortKey* lo, SortKey* hi) {
-  SortKey sink;
-  long long nl = 0, nh = 0;
-  for (long long i = 0; i < n; ++i) {
-    const SortKey e = in[i];
-    const uint64_t k = order_of(e, axis);
-    *(nl < m ? lo + nl : &sink) = e;
-    hi[nh] = e;
-    nl += k < split;
-    nh += k > split;
-  }
-}
-
-// The subtree of n photons rooted at `node`: on axis a its photons are
-// buf[(cur >> a) & 1][a][off[a], off[a] + n), sorted on a; the other buffer's
-// same range is free.
-void presorted(const PresortedBuild& b, long long n, long long node, long long off0, long long off1, long long off2,
-               unsigned cur) {
-  while (n > 0) {
-    const long long off[3] = {off0, off1, off2};
-    SortKey* in[3];
-    SortKey* out[3];
-    for (int a = 0; a < 3; ++a) {
-      in[a] = b.buf[(cur >> a) & 1][a] + off[a];
-      out[a] = b.buf[((cur >> a) & 1) ^ 1][a] + off[a];
-    }
-    // The bounds are the ends of the sorted arrays; ties go to the lowest axis
-    // (as widest_axis below).
-    float ext[3];
-    for (int a = 0; a < 3; ++a) ext[a] = key_value(in[a][n - 1].k[a]) - key_value(in[a][0].k[a]);
-    int axis = 0;
-    for (int a = 1; a < 3; ++a)
-      if (ext[a] > ext[axis]) axis = a;
-    const long long m = kdtree_left_size(n);
-    const SortKey median = in[axis][m];
-    b.node_photon[node] = median.idx;
-    b.node_axis[node] = (uint8_t)axis;
-    if (n == 1) return;
-    const int o1 = (axis + 1) % 3, o2 = (axis + 2) % 3;
-    const uint64_t split = order_of(median, axis);
-    auto part = [&](int a) { split_stable(in[a], n, axis, split, m, out[a], out[a] + m); };
-    if (n >= kParallelPartition) {
-      tbb::parallel_invoke([&] { part(o1); }, [&] { part(o2); });
-    } else {
-      part(o1);
-      part(o2);
-    }
-    cur ^= (1u << o1) | (1u << o2);
-    // Left child: [off, off + m) on every axis; right child: after the
-    // median on the split axis, from m on the partitioned ones.
-    long long roff[3];
-    for (int a = 0; a < 3; ++a) roff[a] = off[a] + m + (a == axis ? 1 : 0);
-    const long long nr = n - m - 1;
-    if (n >= kParallelGrain) {
-      tbb::parallel_invoke([=, &b] { presorted(b, m, 2 * node + 1, off0, off1, off2, cur); },
-                           [=, &b] { presorted(b, nr, 2 * node + 2, roff[0], roff[1], roff[2], cur); });
-      return;
-    }
-    presorted(b, m, 2 * node + 1, off0, off1, off2, cur);
-    n = nr;
-    node = 2 * node + 2;
-    off0 = roff[0];
-    off1 = roff[1];
-    off2 = roff[2];
-  }
-}
-
-// ---- The reference build ------------------------------------------------------
-
-// What nth_element moves: 16 bytes instead of a 48-byte Photon.
+// What the builds move: 16 bytes instead of a 48-byte Photon.
 struct Key {
   float p[3];
   uint32_t idx;
 };
 
-int widest_axis(const Key* k, long long n) {
-  float lo[3] = {k[0].p[0], k[0].p[1], k[0].p[2]};
-  float hi[3] = {lo[0], lo[1], lo[2]};
-  for (long long i = 1; i < n; ++i) {
+// The order on an axis: (coordinate, index in the input). -0 and +0 are
+// equal coordinates, so their order is the indices'.
+bool key_less(const Key& a, const Key& b, int axis) {
+  return a.p[axis] < b.p[axis] || (a.p[axis] == b.p[axis] && a.idx < b.idx);
+}
+
+struct Box {
+  float lo[3] = {INFINITY, INFINITY, INFINITY};
+  float hi[3] = {-INFINITY, -INFINITY, -INFINITY};
+  void grow(const Key& k) {
     for (int a = 0; a < 3; ++a) {
-      lo[a] = std::min(lo[a], k[i].p[a]);
-      hi[a] = std::max(hi[a], k[i].p[a]);
+      lo[a] = std::min(lo[a], k.p[a]);
+      hi[a] = std::max(hi[a], k.p[a]);
     }
   }
-  // Ties (degenerate boxes: a point, a plane, a line) go to the lowest axis.
+  void grow(const Box& b) {
+    for (int a = 0; a < 3; ++a) {
+      lo[a] = std::min(lo[a], b.lo[a]);
+      hi[a] = std::max(hi[a], b.hi[a]);
+    }
+  }
+};
+
+// Ties (degenerate boxes: a point, a plane, a line) go to the lowest axis.
+int widest_axis(const Box& b) {
   int axis = 0;
   for (int a = 1; a < 3; ++a)
-    if (hi[a] - lo[a] > hi[axis] - lo[axis]) axis = a;
+    if (b.hi[a] - b.lo[a] > b.hi[axis] - b.lo[axis]) axis = a;
   return axis;
 }
+
+Box bounds(const Key* k, long long n) {
+  Box b;
+  for (long long i = 0; i < n; ++i) b.grow(k[i]);
+  return b;
+}
+
+// A coordinate's bin among `count` equal bins of [lo, hi]: non-decreasing in
+// the coordinate (each rounding step is), so a photon in a lower bin comes
+// before every photon of a higher one. A box of zero extent is one bin.
+struct Bins {
+  float lo = 0, scale = 0, last = 0;
+  int count = 1;
+  // scale is capped, not infinite: (x - lo) * scale is then never NaN.
+  Bins(float l, float h, int count)
+      : lo(l), scale(h > l ? (float)std::min((double)FLT_MAX, count / ((double)h - (double)l)) : 0.0f),
+        last((float)(count - 1)), count(count) {}
+  int operator()(float x) const { return (int)std::min((x - lo) * scale, last); }
+};
+
+// Four lanes of a key (its coordinates and, in the last, its index's bits,
+// which the bounds below carry along unread): GCC/Clang vector extensions, so
+// the bounds of a split take no branches.
+using V4 = float __attribute__((vector_size(16)));
+using M4 = int __attribute__((vector_size(16)));
+
+V4 as_v4(const Key& k) {
+  V4 v;
+  std::memcpy(&v, &k, sizeof v);
+  return v;
+}
+
+// The bounds of the photons a split sends to one side, as four lanes.
+struct VBox {
+  V4 lo = {INFINITY, INFINITY, INFINITY, INFINITY};
+  V4 hi = {-INFINITY, -INFINITY, -INFINITY, -INFINITY};
+  // Grows by v where `mask` is all ones, not at all where it is zero.
+  void grow(V4 v, M4 mask) {
+    const V4 inf = {INFINITY, INFINITY, INFINITY, INFINITY};
+    const V4 l = mask ? v : inf, h = mask ? v : -inf;
+    lo = lo < l ? lo : l;
+    hi = hi > h ? hi : h;
+  }
+  Box box() const {
+    Box b;
+    for (int a = 0; a < 3; ++a) {
+      b.lo[a] = lo[a];
+      b.hi[a] = hi[a];
+    }
+    return b;
+  }
+};
+
+struct SelectBuild {
+  uint32_t* node_photon;  // out: the input index of each node's photon
+  uint8_t* node_axis;     // out: its split axis
+};
+
+// keys[0, n) become the subtree rooted at `node`, in place: the median on
+// the widest axis of a scan of each subtree's bounds, found by nth_element.
+// For subtrees that lie in the cache.
+void small_subtree(const SelectBuild& b, Key* keys, long long n, long long node) {
+  while (n > 0) {
+    const int axis = widest_axis(bounds(keys, n));
+    const long long m = kdtree_left_size(n);
+    std::nth_element(keys, keys + m, keys + n, [axis](const Key& x, const Key& y) { return key_less(x, y, axis); });
+    b.node_photon[node] = keys[m].idx;
+    b.node_axis[node] = (uint8_t)axis;
+    small_subtree(b, keys, m, 2 * node + 1);
+    keys += m + 1;
+    n -= m + 1;
+    node = 2 * node + 2;
+  }
+}
+
+// One node's split of src[0, n) on `axis` around rank m, into dst[0, n): a
+// histogram of the coordinates' bins finds the bin of rank m; the photons of
+// lower bins go to dst[0, lo), those of that bin to dst[lo, lo + mid), the
+// rest after; nth_element then places the median inside the middle range.
+// Blocks of kBlock photons count and scatter in parallel (for n >=
+// kParallelPartition) at offsets that depend on the input alone. Returns the
+// bounds of the two children's photons in `left` and `right`.
+void split_node(const Key* src, Key* dst, long long n, long long m, int axis, const Bins& bins, Box& left,
+                Box& right) {
+  const int nb = bins.count;
+  const long long blocks = n >= kParallelPartition ? (n + kBlock - 1) / kBlock : 1;
+  const long long block = blocks == 1 ? n : kBlock;
+  auto each_block = [&](auto&& f) {
+    if (blocks == 1) f(0LL);
+    else tbb::parallel_for(0LL, blocks, [&](long long k) { f(k); });
+  };
+  // One block (the common case, small nodes) uses the stack; many, the heap.
+  uint32_t local[2048];
+  long long local_start[3];
+  std::vector<uint32_t> many;
+  std::vector<long long> many_start;
+  uint32_t* hist = local;
+  long long* start = local_start;
+  if (blocks > 1) {
+    many.resize((size_t)(blocks * nb));
+    many_start.resize((size_t)(3 * blocks));
+    hist = many.data();
+    start = many_start.data();
+  }
+  each_block([&](long long k) {
+    uint32_t* h = hist + k * nb;
+    std::fill(h, h + nb, 0u);
+    for (long long i = k * block, e = std::min(n, i + block); i < e; ++i) ++h[bins(src[i].p[axis])];
+  });
+  // The bin of rank m, and each block's start in the three ranges.
+  auto total = [&](int j) {
+    long long t = 0;
+    for (long long k = 0; k < blocks; ++k) t += hist[k * nb + j];
+    return t;
+  };
+  int mid_bin = 0;
+  long long below = 0;
+  for (long long t; below + (t = total(mid_bin)) <= m; ++mid_bin) below += t;
+  const long long lo_n = below, mid_n = total(mid_bin);
+  long long at[3] = {0, lo_n, lo_n + mid_n};
+  for (long long k = 0; k < blocks; ++k) {
+    const uint32_t* h = hist + k * nb;
+    long long c[3] = {0, h[mid_bin], 0};
+    for (int j = 0; j < mid_bin; ++j) c[0] += h[j];
+    c[2] = std::min(n, (k + 1) * block) - k * block - c[0] - c[1];
+    for (int s = 0; s < 3; ++s) {
+      start[3 * k + s] = at[s];
+      at[s] += c[s];
+    }
+  }
+  // Scatter, keeping the bounds of the lower and the upper range (min and
+  // max do not depend on the order they are taken in).
+  Box local_box[2];
+  std::vector<Box> many_box(blocks > 1 ? (size_t)(2 * blocks) : 0);
+  Box* box = blocks > 1 ? many_box.data() : local_box;
+  each_block([&](long long k) {
+    long long o[3] = {start[3 * k], start[3 * k + 1], start[3 * k + 2]};
+    VBox lo_box, hi_box;
+    for (long long i = k * block, e = std::min(n, i + block); i < e; ++i) {
+      const Key x = src[i];
+      const int j = bins(x.p[axis]);
+      const int s = (j >= mid_bin) + (j > mid_bin);
+      dst[o[s]++] = x;
+      const V4 v = as_v4(x);
+      lo_box.grow(v, M4{} - (s == 0));
+      hi_box.grow(v, M4{} - (s == 2));
+    }
+    box[2 * k] = lo_box.box();
+    box[2 * k + 1] = hi_box.box();
+  });
+  left = Box();
+  right = Box();
+  for (long long k = 0; k < blocks; ++k) {
+    left.grow(box[2 * k]);
+    right.grow(box[2 * k + 1]);
+  }
+  Key* mid = dst + lo_n;
+  const long long r = m - lo_n;
+  std::nth_element(mid, mid + r, mid + mid_n, [axis](const Key& x, const Key& y) { return key_less(x, y, axis); });
+  left.grow(bounds(mid, r));
+  right.grow(bounds(mid + r + 1, mid_n - r - 1));
+}
+
+// The subtree of src[0, n) rooted at `node`, whose photons' bounds are
+// `box`; dst[0, n) is free. Children swap the two buffers.
+void select_subtree(const SelectBuild& b, Key* src, Key* dst, long long n, long long node, Box box) {
+  while (n > kSmallSubtree) {
+    const int axis = widest_axis(box);
+    const long long m = kdtree_left_size(n);
+    // About 8 photons a bin, at most 2048 bins (8 KiB of counts, in L1).
+    int nb = 4;
+    while (nb < 2048 && nb * 8 < n) nb *= 2;
+    Box left, right;
+    split_node(src, dst, n, m, axis, Bins(box.lo[axis], box.hi[axis], nb), left, right);
+    b.node_photon[node] = dst[m].idx;
+    b.node_axis[node] = (uint8_t)axis;
+    const long long nr = n - m - 1;
+    if (n >= kParallelGrain) {
+      tbb::parallel_invoke([=, &b] { select_subtree(b, dst, src, m, 2 * node + 1, left); },
+                           [=, &b] { select_subtree(b, dst + m + 1, src + m + 1, nr, 2 * node + 2, right); });
+      return;
+    }
+    select_subtree(b, dst, src, m, 2 * node + 1, left);
+    std::swap(src, dst);
+    src += m + 1;
+    dst += m + 1;
+    n = nr;
+    node = 2 * node + 2;
+    box = right;
+  }
+  small_subtree(b, src, n, node);
+}
+
+// ---- The reference build ------------------------------------------------------
 
 // keys[0, n) become the subtree rooted at `node` of dst.
 void reference(Key* keys, long long n, long long node, const Photon* src, Photon* dst) {
   while (n > 0) {
-    int axis = widest_axis(keys, n);
+    int axis = widest_axis(bounds(keys, n));
     long long m = kdtree_left_size(n);
-    std::nth_element(keys, keys + m, keys + n, [axis](const Key& a, const Key& b) {
-      return a.p[axis] < b.p[axis] || (a.p[axis] == b.p[axis] && a.idx < b.idx);
-    });
+    std::nth_element(keys, keys + m, keys + n, [axis](const Key& a, const Key& b) { return key_less(a, b, axis); });
     dst[node] = src[keys[m].idx];
     dst[node].flags = axis;
     Key* right = keys + m + 1;
@@ -261,9 +310,9 @@ long long kdtree_left_size(long long n) {
 }
 
 // Scratch of `bytes` in 2 MiB pages where the kernel grants them
-// (transparent huge pages in "madvise" mode, as on Debian): the radix sort's
-// scatter writes to 2048 places at once, and the partitions stream six
-// arrays, which with 4 KiB pages miss the TLB. Not value-initialised: every
+// (transparent huge pages in "madvise" mode, as on Debian): a node's split
+// streams two arrays of 16-byte keys (three ranges written at once), which
+// with 4 KiB pages miss the TLB. Not value-initialised: every
 // element is written before it is read.
 struct FreeDeleter {
   void operator()(void* p) const { std::free(p); }
@@ -280,7 +329,7 @@ std::unique_ptr<T[], FreeDeleter> huge_alloc(long long count) {
 
 struct KdTreeBuilder::Scratch {
   long long capacity = 0;
-  std::unique_ptr<SortKey[], FreeDeleter> keys[2];
+  std::unique_ptr<Key[], FreeDeleter> keys[2];
   std::unique_ptr<uint32_t[]> node_photon;
   std::unique_ptr<uint8_t[]> node_axis;
 
@@ -290,7 +339,7 @@ struct KdTreeBuilder::Scratch {
     node_photon.reset();
     node_axis.reset();
     capacity = 0;
-    for (auto& k : keys) k = huge_alloc<SortKey>(3 * n);
+    for (auto& k : keys) k = huge_alloc<Key>(n);
     node_photon.reset(new uint32_t[n]);
     node_axis.reset(new uint8_t[n]);
     capacity = n;
@@ -301,7 +350,7 @@ KdTreeBuilder::KdTreeBuilder() : s_(std::make_unique<Scratch>()) {}
 KdTreeBuilder::~KdTreeBuilder() = default;
 
 long long KdTreeBuilder::bytes_per_photon() {
-  return (long long)(2 * 3 * sizeof(SortKey) + sizeof(uint32_t) + sizeof(uint8_t));
+  return (long long)(2 * sizeof(Key) + sizeof(uint32_t) + sizeof(uint8_t));
 }
 
 long long KdTreeBuilder::scratch_bytes() const { return s_->capacity * bytes_per_photon(); }
@@ -313,48 +362,43 @@ void KdTreeBuilder::build(const std::vector<Photon>& photons, std::vector<Photon
 
 void KdTreeBuilder::build(const Photon* photons, long long n, Photon* out, int tag_mask) {
   if (n > INT_MAX) throw std::invalid_argument("build_photon_kdtree: more than INT_MAX photons");
-  auto at = [&](long long i) -> const Photon& { return photons[i]; };
   if (n == 0) return;
-  auto blocks = [n](auto&& f) {
-    tbb::parallel_for(tbb::blocked_range<long long>(0, n, kBlock), [&](const tbb::blocked_range<long long>& r) {
-      for (long long i = r.begin(); i < r.end(); ++i) f(i);
-    });
-  };
   s_->reserve(n);
-  PresortedBuild b;
-  for (int a = 0; a < 3; ++a) {
-    b.buf[0][a] = s_->keys[0].get() + a * n;
-    b.buf[1][a] = s_->keys[1].get() + a * n;
-  }
-  b.node_photon = s_->node_photon.get();
-  b.node_axis = s_->node_axis.get();
-  // The photons in input order, then sorted on each axis into buf[0]: an
-  // LSD sort is stable, so ties keep the input order, (k[a], idx). The input
-  // lies in axis 0's scratch, free once the first digit is scattered.
-  SortKey* input = b.buf[1][0];
-  blocks([&](long long i) {
-    SortKey& e = input[i];
-    const Photon& p = at(i);
-    for (int a = 0; a < 3; ++a) {
-      // A NaN has no place in the radix keys' order (as check_input, here in the pass that makes them).
-      if (!std::isfinite(p.pos[a]))
-        throw std::invalid_argument("build_photon_kdtree: photon " + std::to_string(i) + " has a non-finite position");
-      e.k[a] = order_key(p.pos[a]);
+  Key* const keys = s_->keys[0].get();
+  SelectBuild b{s_->node_photon.get(), s_->node_axis.get()};
+  // The keys in input order and their bounds, per block (merged in any
+  // order: min and max are the same).
+  const long long blocks = (n + kBlock - 1) / kBlock;
+  std::vector<Box> box((size_t)blocks);
+  tbb::parallel_for(0LL, blocks, [&](long long k) {
+    Box bb;
+    for (long long i = k * kBlock, e = std::min(n, i + kBlock); i < e; ++i) {
+      const Photon& p = photons[i];
+      Key& key = keys[i];
+      for (int a = 0; a < 3; ++a) {
+        // A NaN has no place in an order (nth_element's strict weak order, the bins).
+        if (!std::isfinite(p.pos[a]))
+          throw std::invalid_argument("build_photon_kdtree: photon " + std::to_string(i) + " has a non-finite position");
+        key.p[a] = p.pos[a];
+      }
+      key.idx = (uint32_t)i;
+      bb.grow(key);
     }
-    e.idx = (uint32_t)i;
+    box[(size_t)k] = bb;
   });
-  SortKey* const sorted[3] = {b.buf[0][0], b.buf[0][1], b.buf[0][2]};
-  SortKey* const tmp[3] = {b.buf[1][0], b.buf[1][1], b.buf[1][2]};
-  radix_sort3(input, sorted, tmp, n);
-  presorted(b, n, 0, 0, 0, 0, 0u);
+  Box all;
+  for (const Box& bb : box) all.grow(bb);
+  select_subtree(b, keys, s_->keys[1].get(), n, 0, all);
   // A gather from all over the input: prefetched some nodes ahead.
   constexpr long long kAhead = 16;
-  blocks([&](long long i) {
-    if (i + kAhead < n) __builtin_prefetch(&at(b.node_photon[i + kAhead]));
-    Photon& p = out[i];
-    p = at(b.node_photon[i]);
-    p.tag &= tag_mask;
-    p.flags = b.node_axis[i];
+  tbb::parallel_for(tbb::blocked_range<long long>(0, n, kBlock), [&](const tbb::blocked_range<long long>& r) {
+    for (long long i = r.begin(); i < r.end(); ++i) {
+      if (i + kAhead < n) __builtin_prefetch(&photons[b.node_photon[i + kAhead]]);
+      Photon& p = out[i];
+      p = photons[b.node_photon[i]];
+      p.tag &= tag_mask;
+      p.flags = b.node_axis[i];
+    }
   });
 }
 

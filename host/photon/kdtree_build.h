@@ -24,11 +24,16 @@ namespace quasar {
 // std::invalid_argument if a position is not finite or there are more than
 // INT_MAX photons (device indices are int).
 //
-// The build ranks the photons on each axis once (a parallel radix sort) and
-// then splits by stable partitions of the three rank-sorted arrays, so no
-// subtree is searched for its median or scanned for its bounds (O(n log n)
-// work in 12-byte moves; after Brown 2015, "Building a balanced k-d tree in
-// O(kn log n) time"). Large subtrees are built in parallel with TBB.
+// The build selects each node's median without sorting: a histogram of the
+// subtree's coordinates in equal bins of its bounds finds the bin that holds
+// the median, one pass moves the photons of lower bins, of that bin and of
+// higher bins to three ranges (keeping the bounds of the lower and upper
+// ones for the children), and nth_element places the median within its bin's
+// few photons. 16-byte keys in two arrays, two reads and one write of each
+// key per level; large nodes count and move in parallel blocks, large
+// subtrees are built in parallel with TBB, and subtrees of at most 256
+// photons by nth_element alone. The output is the same for any thread count
+// because the tree is a function of the set of photons of each subtree.
 void build_photon_kdtree(std::vector<Photon>& photons);
 
 // The same build, keeping its scratch memory (and the caller the output's)
