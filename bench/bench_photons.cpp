@@ -1,10 +1,10 @@
-// bench_photons: kd-tree build time of a photon pass, the presorted build
+// bench_photons: kd-tree build time of a photon pass, the selection build
 // (build_photon_kdtree / KdTreeBuilder, host/photon/kdtree_build.h) against
 // the reference build it replaced (nth_element per subtree), interleaved
-// (reference, presorted, reference, ...) so that both see the same load.
+// (reference, selection, reference, ...) so that both see the same load.
 //
 //   reference      build_photon_kdtree_reference, TBB over all threads
-//   presorted      build_photon_kdtree: fresh scratch, as one call would
+//   selection      build_photon_kdtree: fresh scratch, as one call would
 //   reused         KdTreeBuilder kept across the repetitions, as a render's
 //                  photon map keeps it from pass to pass
 //
@@ -175,7 +175,7 @@ int main(int argc, char** argv) {
       same = same && std::memcmp(tree.data(), want.data(), tree.size() * sizeof(Photon)) == 0;
     }
     print_row(n, "reference", ref);
-    print_row(n, "presorted", fresh);
+    print_row(n, "selection", fresh);
     print_row(n, "reused", reused);
     std::printf("%10lld  speed-up (median wall): %.2fx fresh, %.2fx reused; scratch kept %.1f MiB (%lld bytes per "
                 "photon)\n", n, median(ref.wall) / median(fresh.wall), median(ref.wall) / median(reused.wall),

@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# kd-tree build time of a photon pass: the presorted build against the
+# kd-tree build time of a photon pass: the selection build against the
 # reference build it replaced, interleaved, medians and ranges of wall and
 # CPU time, and the canonical order before the build (comparison sort against
 # counting sort + gather) (bench/bench_photons.cpp). Then, with --render, one photon pass

@@ -226,7 +226,7 @@ TEST(KdTree, PhotonsOnALine) {
   check_queries(diagonal, rng, 300, 1.0f);
 }
 
-// The parallel presorted build against the reference build (nth_element on
+// The parallel selection build against the reference build (nth_element on
 // (coordinate, index) per subtree): the same photon at every node, bit for
 // bit, on one thread and on all, through a builder reused for a smaller and
 // a larger input. The clouds have many equal coordinates (a coarse grid on
