@@ -258,9 +258,19 @@ static Scene caustic_scene() {
   })", "caustic_layers.json", ".");
 }
 
+//
+// The statistics: 64 passes (variances with 63 degrees of freedom) and 4 x 4
+// blocks (64 blocks at 32 x 32), each block as noisy as an 8 x 8 block of the
+// first version (16 passes, 16 blocks): with 16 blocks the relMSE bound (1.5
+// times the noise's, as in every render test) is a chi-square of at most 16
+// degrees of freedom over 16, above 1.5 with probability 0.09 or more for each
+// caustic and diffuse layer, and z had 15-degree-of-freedom variances of
+// heavy-tailed caustic passes: that version failed at 10 of 20 seeds with the
+// albedo roulette and 9 of 20 with the throughput roulette
+// (docs/performance.md, "Throughput roulette on").
 TEST(StandardMethod, LayersMatchPathTracerSplit) {
   Scene scene = caustic_scene();
-  const int w = 32, passes = 16;
+  const int w = 32, passes = 64, block = 4;
   for (int bdd : {0, 1}) {
     RenderOptions pt;
     pt.method = Method::PathTrace;
@@ -279,7 +289,7 @@ TEST(StandardMethod, LayersMatchPathTracerSplit) {
     } kLayers[] = {{LAYER_DIRECT, "direct"}, {LAYER_E0, "E0"}, {LAYER_ED, "Ed"}};
     for (const auto& l : kLayers) {
       expect_finite(layers[l.layer]);
-      BlockComparison c = compare_blocks(layers[l.layer], ref[l.layer], 8);
+      BlockComparison c = compare_blocks(layers[l.layer], ref[l.layer], block);
       std::string what = std::string("caustic scene layer ") + l.name + ", bdd " + std::to_string(bdd);
       report(what.c_str(), c);
       EXPECT_GT(c.blocks, 0) << what << ": no block has signal";
