@@ -11,10 +11,9 @@
  * chosen by albedo (bsdf.h), in a medium the path survives with probability
  * min(1, max channel of the free-flight weight) and is divided by it. Both
  * are unbiased at any albedo, 1 included (the path then ends only when it
- * escapes). With WALK_PT_THROUGHPUT_RR (path_walk.h, off for now) the path
- * tracer's camera paths use a throughput roulette instead, unbiased in the
- * same way. No depth limit
- * applies by default.
+ * escapes). The path tracer's camera paths use a throughput roulette
+ * instead (WALK_PT_THROUGHPUT_RR, path_walk.h), unbiased in the same way. No
+ * depth limit applies by default.
  *
  * Two bounds remain:
  * - max_depth (RenderParams, 0 = none) is the user's explicit cap. A camera

@@ -3,10 +3,10 @@
  * heuristic) against BSDF sampling. Every photon-map estimator is checked
  * against it (method.md section 7), so it is written plainly.
  *
- * Russian roulette: walk_pt_start's (path_walk.h): the choice of BSDF part by
- * albedo like every path or, with WALK_PT_THROUGHPUT_RR, no absorption before
+ * Russian roulette: walk_pt_start's (path_walk.h): no absorption before
  * WALK_RR_DEPTH events and then survival by throughput as Mitsuba 3's path
- * integrator does. Path length: one rule for every integrator,
+ * integrator does (WALK_PT_THROUGHPUT_RR; 0 gives the choice of BSDF part by
+ * albedo of every other path). Path length: one rule for every integrator,
  * path_depth.h (no depth limit by default). */
 #ifndef QUASAR_PATH_INTEGRATOR_H
 #define QUASAR_PATH_INTEGRATOR_H

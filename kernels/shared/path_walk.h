@@ -28,8 +28,8 @@
  * that has made WALK_RR_DEPTH or more events after it, one more for the
  * throughput roulette.
  *
- * Two roulettes end paths (the second behind WALK_PT_THROUGHPUT_RR, off for
- * now). Photon paths and the photon methods' camera paths
+ * Two roulettes end paths (the second behind WALK_PT_THROUGHPUT_RR, on by
+ * default). Photon paths and the photon methods' camera paths
  * (walk_camera_start) keep method.md's: the BSDF part is chosen by albedo and
  * the path absorbed with the remaining probability (bsdf.h), a volume event
  * survives with min(1, max free-flight weight). The path tracer's camera
@@ -37,7 +37,7 @@
  * normalised albedos, PART_NO_ABSORB; a volume event keeps its free-flight
  * weight) and, from WALK_RR_DEPTH events on, survive each scattering with
  * q = min(max channel of T / radiance scale, WALK_RR_QMAX) and are divided by
- * q: Mitsuba 3's path integrator (rr_depth 5; its throughput times eta^2 is
+ * q: Mitsuba 3's path integrator (there from rr_depth 5; its throughput times eta^2 is
  * our T without the (eta_o / eta_i)^2 factors), but for Mitsuba's cap of
  * 0.95 on q. With that cap a path trapped at albedo 1 (figure 2's plate, a
  * furnace) would die at 5 % a bounce and carry 0.95^-k after k bounces, a
@@ -70,18 +70,17 @@
 #define WALK_SAFETY 6   /* the path reached a safety bound of path_depth.h */
 
 /* The path tracer's throughput roulette (file comment): from this many
- * scattering events on, survival probability at most WALK_RR_QMAX. */
-#define WALK_RR_DEPTH 5
+ * scattering events on, survival probability at most WALK_RR_QMAX. 3, not
+ * Mitsuba's 5: the best relMSE at equal time of 1, 2, 3 and 5 over both
+ * Cornell scenes (scripts/bench-roulette.sh; docs/performance.md,
+ * "Throughput roulette on"). */
+#define WALK_RR_DEPTH 3
 #define WALK_RR_QMAX 1.0f
-/* 1: the path tracer's camera paths use the throughput roulette; 0 (for now):
- * the albedo roulette like every other path. Off until
- * StandardMethod.LayersMatchPathTracerSplit is understood: with it on, that
- * test's pt reference fails its block tests at seeds 1000, 7 and 8 (a
- * different caustic or diffuse layer each time, means within 0.97-1.04)
- * while every pt test against analytic values, furnaces, ad_slab and Mitsuba
- * passes (docs/performance.md, "Noise per sample"). */
+/* 1 (the default): the path tracer's camera paths use the throughput
+ * roulette; 0: the albedo roulette like every other path (kept for
+ * scripts/bench-roulette.sh and bench-quiet.sh, which compare the two). */
 #ifndef WALK_PT_THROUGHPUT_RR
-#define WALK_PT_THROUGHPUT_RR 0
+#define WALK_PT_THROUGHPUT_RR 1
 #endif
 
 /* Where a PathVertex is. */
