@@ -39,9 +39,11 @@
  * angle seen from p, estimated as area |cos| / d^2 at its centre, is below
  * LIGHT_AREA_BELOW_SR is sampled by area (no trigonometry), otherwise by its
  * spherical triangle (rectangle). 0: always by solid angle (down to
- * SPH_TRI_MIN_SOLID_ANGLE); 1e30: always by area. */
+ * SPH_TRI_MIN_SOLID_ANGLE, before 2026-12-23); 1e30: always by area.
+ * 0.3 sr measured best of 0, 0.1, 0.3 and 1e30 over cornell_box (all by
+ * area there) and near_light (scripts/bench-nee.sh). */
 #ifndef LIGHT_AREA_BELOW_SR
-#define LIGHT_AREA_BELOW_SR 0.0f
+#define LIGHT_AREA_BELOW_SR 0.3f
 #endif
 /* 1: a LIGHT_QUAD light is one spherical rectangle; 0: two spherical triangles. */
 #ifndef LIGHT_SPH_RECT

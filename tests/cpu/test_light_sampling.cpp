@@ -5,7 +5,7 @@
 //   frequencies over a stratified grid of numbers);
 // - a quad light (LIGHT_QUAD) sampled by its spherical rectangle, and by
 //   area where it subtends little, and a single emitter triangle sampled by
-//   its spherical triangle: every sample lands on the emitter, the
+//   its spherical triangle, or by area (LIGHT_AREA_BELOW_SR's rule): every sample lands on the emitter, the
 //   chi-square test of the points against the pdf in the emitter's own
 //   coordinates, and the MIS pdf (light_pdf) equal to the sampler's.
 #include <gtest/gtest.h>
@@ -142,58 +142,70 @@ void check_quad(vec3 p, vec3 c, vec3 ex, vec3 ey, bool expect_solid_angle, unsig
   EXPECT_GT(res.p, chi2::sidak_level()) << name;
 }
 
-}  // namespace
-
 TEST(QuadLight, SphericalRectangleChiSquareAndMisPdf) {
   // The Cornell light (0.13 x 0.105 m, facing down) seen from 2 mm below,
   // from the floor under a corner, and a rectangle seen obliquely.
   const vec3 c = v3(0.343f, 0.5487f, 0.227f), ex = v3(0.0f, 0.0f, 0.105f), ey = v3(-0.13f, 0.0f, 0.0f);
   check_quad(v3(0.30f, 0.5467f, 0.26f), c, ex, ey, true, 101, "quad 2 mm below");
-  check_quad(v3(0.05f, 0.0f, 0.05f), c, ex, ey, true, 103, "quad from the floor");
-  check_quad(v3(1.5f, 0.3f, 0.7f), v3(0, 0, 0), v3(0.4f, 0.3f, 0), v3(-0.3f, 0.4f, 0.2f), true, 107, "quad oblique");
+  check_quad(v3(0.25f, 0.45f, 0.30f), c, ex, ey, true, 103, "quad 0.1 m below");
+  check_quad(v3(0.6f, 0.2f, 0.35f), v3(0, 0, 0), v3(0.4f, 0.3f, 0), v3(-0.3f, 0.4f, 0.2f), true, 107, "quad oblique");
+  // From the floor (0.03 sr): area sampling by the rule (LIGHT_AREA_BELOW_SR).
+  check_quad(v3(0.05f, 0.0f, 0.05f), c, ex, ey, false, 131, "quad from the floor, by area");
   // 40 m away: under SPH_TRI_MIN_SOLID_ANGLE, sampled by area.
   check_quad(v3(0.3f, -40.0f, 0.3f), c, ex, ey, false, 109, "quad far, by area");
 }
 
-TEST(TriangleLight, SphericalTriangleChiSquareAndMisPdf) {
-  // One two-sided emitter triangle seen from behind, in coordinates (u, v): y = p0 + u ((1 - v) e1 + v e2),
-  // dA = 2 A u du dv; pdf_A from the solid angle (Omega in double).
+// One two-sided emitter triangle seen from p (its back), in coordinates (u, v):
+// y = p0 + u ((1 - v) e1 + v e2), dA = 2 A u du dv; pdf_A from the solid
+// angle (Omega in double) or 1 / A.
+void check_tri(vec3 p, bool expect_solid_angle, unsigned seed, const char* name) {
   const vec3 p0 = v3(-0.5f, 0.4f, 2.0f), p1 = v3(0.7f, 0.1f, 2.2f), p2 = v3(0.1f, 1.2f, 1.9f);
-  const vec3 p = v3(0.3f, -0.2f, 0.1f);
   AreaScene sc({p0, p1, p2}, false);
-  sc.light.flags = LIGHT_TWO_SIDED;  // p sees its back
+  sc.light.flags = LIGHT_TWO_SIDED;
+  const vec3 nl = vnormalize(vcross(vsub(p1, p0), vsub(p2, p0)));
+  const vec3 centre = vscale(vadd(p0, vadd(p1, p2)), 1.0f / 3.0f);
+  ASSERT_EQ(bool(light_by_solid_angle(p, centre, nl, sc.emit[0].area)), expect_solid_angle) << name;
   const D3 P = dd(p), A0 = dd(p0), E1 = dd(p1) - A0, E2 = dd(p2) - A0, N = cross(E1, E2);
   const double area2 = len(N);
   const double omega = solid_angle_vos(A0 - P, dd(p1) - P, dd(p2) - P);
   auto pdf_uv = [&](double u, double v) {
+    if (!expect_solid_angle) return 2.0 * u;
     D3 y = {A0.x + u * ((1 - v) * E1.x + v * E2.x) - P.x, A0.y + u * ((1 - v) * E1.y + v * E2.y) - P.y,
             A0.z + u * ((1 - v) * E1.z + v * E2.z) - P.z};
     double d2 = dot(y, y);
     return std::fabs(dot(y, N)) / (area2 * std::sqrt(d2)) / (d2 * omega) * area2 * u;
   };
-  std::mt19937 g(chi2::seed(113));
+  std::mt19937 g(chi2::seed(seed));
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);
   chi2::Grid grid(16, 16, 0.0, 1.0, 0.0, 1.0);
   double worst_pdf = 0.0;
   for (int i = 0; i < 200000; ++i) {
     LightSample ls;
-    ASSERT_TRUE(light_sample(&sc.view, p, u01(g), u01(g), u01(g), &ls));
+    ASSERT_TRUE(light_sample(&sc.view, p, u01(g), u01(g), u01(g), &ls)) << name;
+    ASSERT_TRUE(std::isfinite(ls.pdf) && ls.pdf > 0.0f && std::isfinite(ls.li.x)) << name;
     vec3 yf = vmadd(p, ls.wi, ls.dist);
     D3 y = dd(yf) - A0;
     // Barycentrics of y: y = b1 E1 + b2 E2.
     double d11 = dot(E1, E1), d12 = dot(E1, E2), d22 = dot(E2, E2), r1 = dot(y, E1), r2 = dot(y, E2);
     double den = d11 * d22 - d12 * d12, b1 = (d22 * r1 - d12 * r2) / den, b2 = (d11 * r2 - d12 * r1) / den;
     double u = b1 + b2, v = u > 0 ? b2 / u : 0.0;
-    ASSERT_TRUE(b1 > -1e-4 && b2 > -1e-4 && u < 1 + 1e-4) << "off the triangle";
+    ASSERT_TRUE(b1 > -1e-4 && b2 > -1e-4 && u < 1 + 1e-4) << name << ": off the triangle";
     grid.add(1, std::min(std::max(u, 0.0), 1.0), std::min(std::max(v, 0.0), 1.0));
-    float lp = light_pdf(&sc.view, 0, 0, p, yf, vnormalize(vcross(vsub(p1, p0), vsub(p2, p0))));
+    float lp = light_pdf(&sc.view, 0, 0, p, yf, nl);
     worst_pdf = std::max(worst_pdf, std::fabs(double(lp) / ls.pdf - 1.0));
   }
-  std::printf("  triangle: Omega %.4g sr, worst |light_pdf / sample pdf - 1| %.3g\n", omega, worst_pdf);
-  EXPECT_LT(worst_pdf, 1e-5);
-  chi2::Result res = grid.run(pdf_uv, 4, "spherical triangle");
+  std::printf("  %s: Omega %.4g sr, worst |light_pdf / sample pdf - 1| %.3g\n", name, omega, worst_pdf);
+  EXPECT_LT(worst_pdf, 1e-5) << name << ": the MIS pdf is not the sampler's";
+  chi2::Result res = grid.run(pdf_uv, 4, name);
   EXPECT_TRUE(res.error.empty()) << res.error;
-  EXPECT_GT(res.p, chi2::sidak_level());
+  EXPECT_GT(res.p, chi2::sidak_level()) << name;
+}
+
+}  // namespace
+
+TEST(TriangleLight, SphericalTriangleAndAreaChiSquareAndMisPdf) {
+  check_tri(v3(0.167f, 0.444f, 1.449f), true, 113, "triangle 0.6 away, spherical");
+  check_tri(v3(0.3f, -0.2f, 0.1f), false, 127, "triangle 2 away, by area");
 }
 
 // The loader marks a rectangle of two triangles (p0 p1 p2, p0 p2 p3) as LIGHT_QUAD, nothing else.
