@@ -241,6 +241,15 @@ typedef struct {
   int light;
 } LightSample;
 
+/* A light sample toward wi at distance dist of solid-angle pdf `pdf` (light selection included). */
+QFN int light_sample_set(LightSample* ls, QG const Light* l, vec3 wi, float dist, float pdf) {
+  ls->wi = wi;
+  ls->dist = dist;
+  ls->pdf = pdf;
+  ls->li = vscale(v3ga(l->value), 1.0f / pdf);
+  return 1;
+}
+
 /* Next-event estimation: a light point seen from `p`. Returns 0 when the
  * sample carries no light (back side of a one-sided emitter, degenerate). */
 QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, LightSample* ls) {
@@ -325,11 +334,7 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
       pdf = sel_pdf * light_area_toward(p, y, nl, l->area, l->flags & LIGHT_TWO_SIDED, &wi, &dist);
     }
     if (!(pdf > 0.0f) || !(dist > 0.0f)) return 0;
-    ls->wi = wi;
-    ls->dist = dist;
-    ls->pdf = pdf;
-    ls->li = vscale(v3ga(l->value), 1.0f / pdf);
-    return 1;
+    return light_sample_set(ls, l, wi, dist, pdf);
   }
 #endif
 #if LIGHT_SPH_RECT
@@ -353,11 +358,7 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
       pdf = sel_pdf * light_area_toward(p, y, nl, l->area, l->flags & LIGHT_TWO_SIDED, &wi, &dist);
       if (!(pdf > 0.0f)) return 0;
     }
-    ls->wi = wi;
-    ls->dist = dist;
-    ls->pdf = pdf;
-    ls->li = vscale(v3ga(l->value), 1.0f / pdf);
-    return 1;
+    return light_sample_set(ls, l, wi, dist, pdf);
   }
 #endif
   /* Area light: uniform in area over the light (triangle by area, then uniform
@@ -390,11 +391,7 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
     pdf = sel_pdf * light_area_toward(p, y, nl, l->area, l->flags & LIGHT_TWO_SIDED, &wi, &dist);
     if (!(pdf > 0.0f)) return 0;
   }
-  ls->wi = wi;
-  ls->dist = dist;
-  ls->pdf = pdf;
-  ls->li = vscale(v3ga(l->value), 1.0f / pdf);
-  return 1;
+  return light_sample_set(ls, l, wi, dist, pdf);
 }
 
 /* The solid-angle pdf with which light_sample would have produced the hit

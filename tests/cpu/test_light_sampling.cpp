@@ -16,6 +16,7 @@
 #include <vector>
 
 #include "chi2.h"
+#include "d3.h"
 #include "kernels/shared/lights.h"
 #include "scene/lights.h"
 
@@ -23,14 +24,7 @@ using namespace quasar;
 
 namespace {
 
-struct D3 {
-  double x, y, z;
-};
-D3 dd(vec3 v) { return {v.x, v.y, v.z}; }
-D3 operator-(D3 a, D3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-double dot(D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-D3 cross(D3 a, D3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
-double len(D3 a) { return std::sqrt(dot(a, a)); }
+using namespace d3;
 
 // Solid angle of triangle a b c (relative to the point), Van Oosterom-Strackee, in double.
 double solid_angle_vos(D3 a, D3 b, D3 c) {
