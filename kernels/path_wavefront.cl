@@ -15,7 +15,9 @@
  *                                      sample's camera ray, or the pixel's output;
  *                                      go[j]: path Q[j] is in the next round
  *       wf_compact  one work-item      the next Q: the paths with go[j], in Q's order,
- *                                      and its length (the host's one read a round)
+ *                                      and its length (the host's one read a round);
+ *                                      serial over Q: on a GPU it wants a parallel
+ *                                      prefix sum (not measured, none was lent)
  *
  * Path state: one buffer per record type (WF_LAYOUT_SOA below: word planes
  * or whole records). No stage appends with an atomic: queues are built by

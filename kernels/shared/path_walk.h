@@ -71,9 +71,12 @@
 
 /* The path tracer's throughput roulette (file comment): from this many
  * scattering events on, survival probability at most WALK_RR_QMAX. 3, not
- * Mitsuba's 5: the best relMSE at equal time of 1, 2, 3 and 5 over both
- * Cornell scenes (scripts/bench-roulette.sh; docs/performance.md,
- * "Throughput roulette on"). */
+ * Mitsuba's 5: the best worst case of 1, 2, 3 and 5 over both Cornell scenes
+ * in a loaded sweep (scripts/bench-roulette.sh; docs/performance.md,
+ * "Throughput roulette on"). No depth beat the albedo roulette (0 below) at
+ * equal time on cornell_box there, and the quiet bench-peers of 2026-12-23
+ * read no gain at depth 3 (pt / Mitsuba 2.47 and 2.48 against 2.48 and 2.35
+ * off): to be decided by a quiet sweep. */
 #define WALK_RR_DEPTH 3
 #define WALK_RR_QMAX 1.0f
 /* 1 (the default): the path tracer's camera paths use the throughput
