@@ -46,7 +46,16 @@ std::string DeviceInfo::type_name() const {
   return "other";
 }
 
+// PoCL code-generates each kernel twice in a cold build: a generic work-group
+// function when the program's binary is read for the program cache, and one
+// specialised to the launch's local size at the first launch. The generic one
+// renders as fast on this project's kernels and a cold build costs about a
+// third less without the second (docs/performance.md, "Cold builds"), so
+// PoCL uses it unless the user sets the variable. Other drivers ignore it.
+static void apply_driver_defaults() { ::setenv("POCL_WORK_GROUP_SPECIALIZATION", "0", 0); }
+
 std::vector<DeviceInfo> list_devices() {
+  apply_driver_defaults();
   std::vector<DeviceInfo> out;
   std::vector<cl::Platform> platforms;
   try {
