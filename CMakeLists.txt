@@ -8,8 +8,9 @@ if(NOT CMAKE_BUILD_TYPE)
   set(CMAKE_BUILD_TYPE Release)
 endif()
 option(QUASAR_FUZZ "Build the libFuzzer targets (needs clang)" OFF)
-# Distributed rendering over MPI (docs/distributed.md). Off by default: the
-# README's commands build without it; scripts/test.sh also builds build-mpi/.
+# Distributed rendering over MPI (docs/distributed.md). Off by default: then
+# `quasar` is the single-process program and, where Open MPI is installed,
+# `quasar-mpi` the MPI one (QUASAR_MPI_BINARY below).
 option(QUASAR_MPI "Build quasar with MPI (Open MPI) for mpirun -np K quasar render" OFF)
 
 find_package(OpenCL REQUIRED)
@@ -59,13 +60,10 @@ add_custom_command(
 
 file(GLOB_RECURSE QUASAR_HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
 list(FILTER QUASAR_HOST_SOURCES EXCLUDE REGEX "host/cli/main\\.cpp$")
-# One of the two Comm implementations (host/dist/comm.h).
-if(QUASAR_MPI)
-  find_package(MPI REQUIRED COMPONENTS CXX)
-  list(FILTER QUASAR_HOST_SOURCES EXCLUDE REGEX "host/dist/comm_local\\.cpp$")
-else()
-  list(FILTER QUASAR_HOST_SOURCES EXCLUDE REGEX "host/dist/comm_mpi\\.cpp$")
-endif()
+# The Comm implementations (host/dist/comm.h) are not in the core: each
+# program links one of the two object libraries below, so that one build can
+# make both the single-process quasar and the MPI one from the same objects.
+list(FILTER QUASAR_HOST_SOURCES EXCLUDE REGEX "host/dist/comm_(local|mpi)\\.cpp$")
 add_library(quasar_core STATIC ${QUASAR_HOST_SOURCES} ${EMBED_OUT})
 target_include_directories(quasar_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/host
                            ${RANDOM123_INCLUDE_DIR} ${NANOFLANN_INCLUDE_DIR} ${TINYGLTF_INCLUDE_DIR})
@@ -75,30 +73,61 @@ target_compile_definitions(quasar_core PUBLIC
 target_compile_options(quasar_core PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-unused-function)
 target_link_libraries(quasar_core PUBLIC OpenCL::OpenCL embree TBB::tbb OpenSSL::Crypto
   nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader assimp::assimp pugixml::pugixml OpenImageIO::OpenImageIO Threads::Threads)
+
+add_library(quasar_comm_local OBJECT host/dist/comm_local.cpp)
+target_include_directories(quasar_comm_local PRIVATE ${CMAKE_SOURCE_DIR}/host)
+# With -DQUASAR_MPI=ON `quasar` itself is the MPI program (docs/distributed.md).
+# Without it, a machine that has Open MPI also gets `quasar-mpi` beside
+# `quasar` (QUASAR_MPI_BINARY, on by default), built from the same core
+# objects: scripts/test.sh runs the mpirun tests against it with no second
+# build directory.
+option(QUASAR_MPI_BINARY "Also build quasar-mpi when Open MPI is installed" ON)
 if(QUASAR_MPI)
-  target_link_libraries(quasar_core PUBLIC MPI::MPI_CXX)
-  target_compile_definitions(quasar_core PUBLIC QUASAR_MPI=1)
+  find_package(MPI REQUIRED COMPONENTS CXX)
+elseif(QUASAR_MPI_BINARY)
+  find_package(MPI QUIET COMPONENTS CXX)
+endif()
+if(MPI_CXX_FOUND)
+  add_library(quasar_comm_mpi OBJECT host/dist/comm_mpi.cpp)
+  target_include_directories(quasar_comm_mpi PRIVATE ${CMAKE_SOURCE_DIR}/host)
+  target_link_libraries(quasar_comm_mpi PUBLIC MPI::MPI_CXX)
+endif()
+if(QUASAR_MPI)
+  set(QUASAR_COMM quasar_comm_mpi)
+else()
+  set(QUASAR_COMM quasar_comm_local)
 endif()
 
 add_executable(quasar host/cli/main.cpp)
-target_link_libraries(quasar PRIVATE quasar_core)
+target_link_libraries(quasar PRIVATE quasar_core ${QUASAR_COMM})
 set_target_properties(quasar PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+set(QUASAR_MPI_PROGRAM "")
+if(QUASAR_MPI)
+  set(QUASAR_MPI_PROGRAM quasar)
+elseif(MPI_CXX_FOUND)
+  add_executable(quasar-mpi host/cli/main.cpp)
+  target_link_libraries(quasar-mpi PRIVATE quasar_core quasar_comm_mpi)
+  set_target_properties(quasar-mpi PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR})
+  set(QUASAR_MPI_PROGRAM quasar-mpi)
+endif()
 
 # ---- Tests, by layer (style.md pattern 7) -----------------------------------
 enable_testing()
 include(GoogleTest)
 set(TEST_LAYERS cpu device render)
-if(QUASAR_MPI)
-  list(APPEND TEST_LAYERS mpi)  # tests/mpi: mpirun -np 2 runs of this build's quasar
+if(QUASAR_MPI_PROGRAM)
+  list(APPEND TEST_LAYERS mpi)  # tests/mpi: mpirun -np 2 runs of this build's MPI program
 endif()
 foreach(layer ${TEST_LAYERS})
   file(GLOB LAYER_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*.cpp)
   if(LAYER_TESTS)
     add_executable(test_${layer} ${LAYER_TESTS})
-    target_link_libraries(test_${layer} PRIVATE quasar_core GTest::gtest GTest::gtest_main)
+    target_link_libraries(test_${layer} PRIVATE quasar_core ${QUASAR_COMM} GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${layer} PRIVATE QUASAR_BINARY_DIR="${CMAKE_BINARY_DIR}")
-    if(QUASAR_MPI)
-      target_compile_definitions(test_${layer} PRIVATE QUASAR_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+    if(layer STREQUAL "mpi")
+      target_compile_definitions(test_${layer} PRIVATE QUASAR_MPIEXEC="${MPIEXEC_EXECUTABLE}"
+                                 QUASAR_MPI_PROGRAM="$<TARGET_FILE:${QUASAR_MPI_PROGRAM}>")
+      add_dependencies(test_${layer} ${QUASAR_MPI_PROGRAM} quasar)
     endif()
     gtest_discover_tests(test_${layer} PROPERTIES LABELS ${layer} DISCOVERY_TIMEOUT 120
                          WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
@@ -124,6 +153,6 @@ file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${BENCH_SOURCES})
   get_filename_component(name ${src} NAME_WE)
   add_executable(${name} ${src})
-  target_link_libraries(${name} PRIVATE quasar_core)
+  target_link_libraries(${name} PRIVATE quasar_core ${QUASAR_COMM})
 endforeach()
 include(${CMAKE_SOURCE_DIR}/cmake/fuzz.cmake)

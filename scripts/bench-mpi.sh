@@ -13,9 +13,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 T="${1:-10}"; shift || true
 scripts/setup.sh
-cmake -S . -B build-mpi -DCMAKE_BUILD_TYPE=Release -DQUASAR_MPI=ON >/dev/null
-cmake --build build-mpi -j"$(nproc)" --target quasar >/dev/null
-Q="${QUASAR_BIN:-build-mpi/quasar}"
+cmake -S . -B build -DCMAKE_BUILD_TYPE=Release >/dev/null
+cmake --build build -j"$(nproc)" --target quasar-mpi >/dev/null
+Q="${QUASAR_BIN:-build/quasar-mpi}"
 export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_btl=self,vader
 LOG=$(mktemp /tmp/quasar-bench-mpi.XXXXXX)
 mkdir -p out/bench

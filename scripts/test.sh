@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds everything, and runs every test through CTest:
-# the default build (build/, no MPI) and the MPI build (build-mpi/, its
-# `mpirun -np 2` tests, docs/distributed.md). Extra arguments go to the first
-# ctest (e.g. -L cpu, -R Layout); QUASAR_SKIP_MPI=1 leaves the MPI build out.
+# Installs what is missing, builds everything, and runs every test through CTest,
+# the `mpirun -np 2` tests of build/quasar-mpi included (docs/distributed.md).
+# Extra arguments go to ctest (e.g. -L cpu, -R Layout); QUASAR_SKIP_MPI=1
+# leaves the mpirun tests out.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 scripts/setup.sh
@@ -17,16 +17,24 @@ export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl-cache}"
 # PoCL's two drivers, which CheckDevicesCommand.RunsEveryCheckAndPasses
 # compares with each other (POCL_DEVICES="basic pthread"): listed for the log.
 POCL_DEVICES="basic pthread" build/quasar devices || true
-rc=0
 # Tests run two at a time (QUASAR_TEST_JOBS): most of a render test's time
 # on PoCL is the single-threaded kernel build (about 100 distinct programs,
 # 5-20 s each cold), which a second test overlaps; no test's result depends
 # on time (statistical tests fix their samples, not their seconds).
-JOBS="${QUASAR_JOBS:-$(nproc)}"
-(cd build && ctest --output-on-failure --timeout 900 -j"${QUASAR_TEST_JOBS:-2}" "$@") || rc=$?
-if [ "${QUASAR_SKIP_MPI:-0}" != 1 ]; then
-  cmake -S . -B build-mpi -DCMAKE_BUILD_TYPE=Release -DQUASAR_MPI=ON >/dev/null
-  cmake --build build-mpi -j"$JOBS" --target quasar test_mpi
-  (cd build-mpi && ctest --output-on-failure --timeout 900 -L mpi) || rc=$?
+# The mpirun tests (label mpi) run build/quasar-mpi, which the same build
+# makes from the same objects; QUASAR_SKIP_MPI=1 leaves them out.
+SKIP=()
+if [ "${QUASAR_SKIP_MPI:-0}" = 1 ]; then
+  SKIP=(-LE mpi)
+elif [ ! -x build/quasar-mpi ]; then
+  echo "error: build/quasar-mpi was not built (CMake found no Open MPI; scripts/setup.sh installs it):" \
+       "the mpirun tests cannot run (QUASAR_SKIP_MPI=1 leaves them out)" >&2
+  exit 1
 fi
-exit $rc
+# A fresh build has no CTest cost data, and ctest would start the tests in
+# file order: the longest, started last, would run alone. tests/data/ctest_cost.txt
+# holds the seconds of a cold run (2026-12-23), so the long tests start first.
+mkdir -p build/Testing/Temporary
+[ -e build/Testing/Temporary/CTestCostData.txt ] || cp tests/data/ctest_cost.txt build/Testing/Temporary/CTestCostData.txt
+cd build
+exec ctest --output-on-failure --timeout 900 -j"${QUASAR_TEST_JOBS:-2}" "${SKIP[@]}" "$@"

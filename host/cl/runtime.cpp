@@ -320,6 +320,15 @@ cl::Program ClContext::build(const std::string& main_file, const std::string& op
   rep.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (std::getenv("QUASAR_VERBOSE_BUILD") && !rep.log.empty())
     std::fprintf(stderr, "build log of kernels/%s (%s):\n%s\n", main_file.c_str(), options.c_str(), rep.log.c_str());
+  // One line a build, appended (a write under PIPE_BUF is atomic, so test
+  // processes running side by side do not interleave): which programs a run
+  // builds, from source or from the cache (docs/performance.md, "Cold builds").
+  if (const char* trace = std::getenv("QUASAR_BUILD_TRACE"); trace && *trace) {
+    if (FILE* f = std::fopen(trace, "a")) {
+      std::fprintf(f, "%s\t%s\t%s\t%.0f\n", main_file.c_str(), options.c_str(), rep.from_cache ? "cache" : "source", rep.ms);
+      std::fclose(f);
+    }
+  }
   if (report) *report = rep;
   return program;
 }

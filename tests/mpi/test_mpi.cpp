@@ -27,6 +27,10 @@ using namespace quasar::test;
 
 namespace {
 
+// The MPI program of this build: quasar-mpi beside the single-process quasar,
+// or quasar itself in a -DQUASAR_MPI=ON build (CMakeLists.txt).
+const std::string kMpiQuasar = QUASAR_MPI_PROGRAM;
+
 // Open MPI refuses root without these (CI containers run as root); shared
 // memory between the ranks, nothing on the network.
 const std::vector<std::string> kMpiEnv = {"OMPI_ALLOW_RUN_AS_ROOT=1", "OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1",
@@ -39,7 +43,7 @@ std::vector<std::string> device_args() {
 
 // `mpirun -np ranks quasar ARGS` (ARGS after "render" gets the test device).
 Proc mpirun(const Workdir& w, int ranks, std::vector<std::string> args) {
-  std::vector<std::string> a = {QUASAR_MPIEXEC, "-np", std::to_string(ranks), "--oversubscribe", kQuasar};
+  std::vector<std::string> a = {QUASAR_MPIEXEC, "-np", std::to_string(ranks), "--oversubscribe", kMpiQuasar};
   for (auto& x : device_args()) args.push_back(x);
   a.insert(a.end(), args.begin(), args.end());
   return run_program(w, a, kMpiEnv);
@@ -233,10 +237,10 @@ TEST(Mpi, ARankThatCannotOpenItsDeviceStopsTheRun) {
   Workdir w("quasar_mpi_");
   // Two programs in one job (MPI's MPMD form): rank 1 asks for a device that does not exist.
   const std::vector<std::string> ok = render_args(w, w / "x.exr", {"--spp", "4"});
-  std::vector<std::string> a = {QUASAR_MPIEXEC, "-np", "1", "--oversubscribe", kQuasar};
+  std::vector<std::string> a = {QUASAR_MPIEXEC, "-np", "1", "--oversubscribe", kMpiQuasar};
   a.insert(a.end(), ok.begin(), ok.end());
   for (auto& x : device_args()) a.push_back(x);
-  a.insert(a.end(), {":", "-np", "1", kQuasar});
+  a.insert(a.end(), {":", "-np", "1", kMpiQuasar});
   a.insert(a.end(), ok.begin(), ok.end());
   a.insert(a.end(), {"--device", "no-such-device-xyz"});
   Proc p = run_program(w, a, kMpiEnv);
@@ -248,7 +252,7 @@ TEST(Mpi, ARankThatCannotOpenItsDeviceStopsTheRun) {
 
 TEST(Mpi, AnInterruptKeepsTheImageAndTheCheckpointOfEveryRank) {
   Workdir w("quasar_mpi_");
-  std::vector<std::string> args = {QUASAR_MPIEXEC, "-np", "2", "--oversubscribe", kQuasar};
+  std::vector<std::string> args = {QUASAR_MPIEXEC, "-np", "2", "--oversubscribe", kMpiQuasar};
   for (auto& a : render_args(w, w / "int.exr", {"--time", "60", "--checkpoint", w / "int.ckpt"})) args.push_back(a);
   for (auto& x : device_args()) args.push_back(x);
   Child c = spawn(args, w / "out.txt", w / "err.txt", kMpiEnv);
