@@ -113,17 +113,26 @@ endif()
 
 # ---- Tests, by layer (style.md pattern 7) -----------------------------------
 enable_testing()
+option(QUASAR_UNITY_TESTS "Compile the test files in batches (faster clean builds)" ON)
 include(GoogleTest)
 set(TEST_LAYERS cpu device render)
 if(QUASAR_MPI_PROGRAM)
   list(APPEND TEST_LAYERS mpi)  # tests/mpi: mpirun -np 2 runs of this build's MPI program
 endif()
+# Files whose file-local helpers share names with another test file's: compiled alone.
+set_source_files_properties(${CMAKE_SOURCE_DIR}/tests/cpu/test_bvh_stack.cpp ${CMAKE_SOURCE_DIR}/tests/cpu/test_rough_dielectric.cpp
+                            ${CMAKE_SOURCE_DIR}/tests/cpu/test_scene_inputs.cpp PROPERTIES SKIP_UNITY_BUILD_INCLUSION ON)
 foreach(layer ${TEST_LAYERS})
   file(GLOB LAYER_TESTS CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/${layer}/*.cpp)
   if(LAYER_TESTS)
     add_executable(test_${layer} ${LAYER_TESTS})
     target_link_libraries(test_${layer} PRIVATE quasar_core ${QUASAR_COMM} GTest::gtest GTest::gtest_main)
     target_compile_definitions(test_${layer} PRIVATE QUASAR_BINARY_DIR="${CMAKE_BINARY_DIR}")
+    # Test files compiled in batches of eight (each file alone parses gtest and
+    # the host headers again): QUASAR_UNITY_TESTS, on by default.
+    if(QUASAR_UNITY_TESTS)
+      set_target_properties(test_${layer} PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 8)
+    endif()
     if(layer STREQUAL "mpi")
       target_compile_definitions(test_${layer} PRIVATE QUASAR_MPIEXEC="${MPIEXEC_EXECUTABLE}"
                                  QUASAR_MPI_PROGRAM="$<TARGET_FILE:${QUASAR_MPI_PROGRAM}>")
