@@ -20,6 +20,19 @@ Light blank_light(int kind) {
   return l;
 }
 
+// Two triangles p0 p1 p2 and p0 p2 p3 of one rectangle (how quads are split):
+// p2 = p1 + p3 - p0 and (p1 - p0) . (p3 - p0) = 0, up to float rounding.
+bool is_rectangle(const std::vector<EmitTri>& emit, int first, int count) {
+  if (count != 2) return false;
+  const EmitTri &a = emit[size_t(first)], &b = emit[size_t(first + 1)];
+  vec3 ex = v3(a.e1[0], a.e1[1], a.e1[2]), diag = v3(a.e2[0], a.e2[1], a.e2[2]);
+  vec3 ey = v3(b.e2[0], b.e2[1], b.e2[2]);
+  const float tol = 1e-5f * (vlen2(ex) + vlen2(ey));
+  bool shared = a.p0[0] == b.p0[0] && a.p0[1] == b.p0[1] && a.p0[2] == b.p0[2] && b.e1[0] == a.e2[0] &&
+                b.e1[1] == a.e2[1] && b.e1[2] == a.e2[2];
+  return shared && vlen2(vsub(diag, vadd(ex, ey))) <= tol && std::fabs(vdot(ex, ey)) <= tol;
+}
+
 void set3(float* dst, vec3 v) {
   dst[0] = v.x;
   dst[1] = v.y;
@@ -103,6 +116,7 @@ int add_area_light(Scene& scene, const TriMesh& mesh, const std::vector<uint32_t
     e.cdf = i + 1 == l.tri_count ? 1.0f : float(run / total);
   }
   l.area = float(total);
+  if (is_rectangle(scene.emit_tris, l.first_tri, l.tri_count)) l.flags |= LIGHT_QUAD;
   set3(l.pos, v3(float(cx / total), float(cy / total), float(cz / total)));
   l.power = float(M_PI * total * vlum(radiance) * ((flags & LIGHT_TWO_SIDED) ? 2.0 : 1.0));
   scene.lights.push_back(l);
@@ -194,6 +208,34 @@ void parse_lights(const JNode& lights, Scene& scene) {
   if (have_environment) scene.lights.push_back(environment);
 }
 
+void build_alias_table(const std::vector<double>& weight, std::vector<float>& keep, std::vector<int>& alias) {
+  // Vose's method: slots scaled to mean 1; a slot under 1 is topped up from one over 1.
+  const size_t n = weight.size();
+  keep.assign(n, 1.0f);
+  alias.resize(n);
+  double total = 0.0;
+  for (double w : weight) total += w;
+  std::vector<double> scaled(n);
+  std::vector<size_t> small, large;
+  for (size_t i = 0; i < n; ++i) {
+    alias[i] = int(i);
+    scaled[i] = total > 0.0 ? weight[i] * double(n) / total : 1.0;
+    (scaled[i] < 1.0 ? small : large).push_back(i);
+  }
+  while (!small.empty() && !large.empty()) {
+    size_t s = small.back(), g = large.back();
+    small.pop_back();
+    keep[s] = float(scaled[s]);
+    alias[s] = int(g);
+    scaled[g] -= 1.0 - scaled[s];
+    if (scaled[g] < 1.0) {
+      large.pop_back();
+      small.push_back(g);
+    }
+  }
+  // What is left is 1 up to rounding: kept whole.
+}
+
 void finish_lights(Scene& scene) {
   const double r2 = scene.bound_radius * scene.bound_radius;
   double total = 0.0;
@@ -212,6 +254,15 @@ void finish_lights(Scene& scene) {
     run += l.power;
     l.select_pdf = float(l.power / total);
     l.select_cdf = i + 1 == scene.lights.size() ? 1.0f : float(run / total);
+  }
+  std::vector<double> power(scene.lights.size());
+  for (size_t i = 0; i < power.size(); ++i) power[i] = scene.lights[i].power;
+  std::vector<float> keep;
+  std::vector<int> alias;
+  build_alias_table(power, keep, alias);
+  for (size_t i = 0; i < power.size(); ++i) {
+    scene.lights[i].alias_q = keep[i];
+    scene.lights[i].alias = alias[i];
   }
 }
 

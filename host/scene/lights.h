@@ -52,8 +52,14 @@ Light environment_light(vec3 radiance);
 void parse_lights(const JNode& lights, Scene& scene);
 
 // Once the bounds are known: directional power, then select_pdf / select_cdf
-// of every light (proportional to power; the last cdf is exactly 1).
+// of every light (proportional to power; the last cdf is exactly 1) and the
+// alias table the kernels sample from (Light.alias_q, Light.alias).
 void finish_lights(Scene& scene);
+
+// Vose's alias table of `weight` (not all zero): slot i keeps i with
+// probability keep[i], else gives alias[i]; slot chosen uniformly, so i is
+// chosen with probability weight[i] / sum (lights.h, light_select).
+void build_alias_table(const std::vector<double>& weight, std::vector<float>& keep, std::vector<int>& alias);
 
 }  // namespace quasar
 

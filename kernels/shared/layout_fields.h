@@ -29,7 +29,7 @@
   QL_FIELD(Light, flags) QL_FIELD(Light, value) QL_FIELD(Light, power) QL_FIELD(Light, pos) \
   QL_FIELD(Light, area) QL_FIELD(Light, select_cdf) QL_FIELD(Light, select_pdf) \
   QL_FIELD(Light, cos_cutoff) QL_FIELD(Light, cutoff) QL_FIELD(Light, dir) QL_FIELD(Light, inv_transition) \
-  QL_FIELD(Light, radius) QL_FIELD(Light, prim) \
+  QL_FIELD(Light, radius) QL_FIELD(Light, prim) QL_FIELD(Light, alias_q) QL_FIELD(Light, alias) \
   QL_SIZE(EmitTri) QL_FIELD(EmitTri, p0) QL_FIELD(EmitTri, light) QL_FIELD(EmitTri, e1) QL_FIELD(EmitTri, cdf) \
   QL_FIELD(EmitTri, e2) QL_FIELD(EmitTri, area) \
   QL_SIZE(RenderParams) QL_FIELD(RenderParams, cam_pos) QL_FIELD(RenderParams, width) \

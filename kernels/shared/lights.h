@@ -1,7 +1,7 @@
 /* lights.h: choosing a light, sampling a point on it for next-event
  * estimation, the pdf of reaching it by BSDF sampling (for MIS), and
  * emitting photons. Light selection is proportional to power (Light.power,
- * luminance-weighted; select_cdf/select_pdf filled by the host).
+ * luminance-weighted; select_pdf and the alias table filled by the host).
  *
  * Kinds (types.h): area (emitting triangles), point, directional, spot
  * (QF_SPOT_LIGHT: a point light times Mitsuba 3's falloff; photons uniform
@@ -14,6 +14,7 @@
 #include "sampling.h"
 #include "features.h"
 #include "spherical_triangle.h"
+#include "spherical_rectangle.h"
 
 /* Light-sampling thresholds and lengths. */
 /* The floor on a selection pdf when the selection number is rescaled for reuse. */
@@ -33,18 +34,39 @@
  * long, enough to leave the bounding sphere from any point in it. The host's
  * power for selection (host/scene/lights.cpp, finish_lights) is the flux
  * through that disc, E pi R^2. */
+/* Next-event estimation on area lights (docs/performance.md, "Light
+ * sampling"): an emitter triangle (or a LIGHT_QUAD rectangle) whose solid
+ * angle seen from p, estimated as area |cos| / d^2 at its centre, is below
+ * LIGHT_AREA_BELOW_SR is sampled by area (no trigonometry), otherwise by its
+ * spherical triangle (rectangle). 0: always by solid angle (down to
+ * SPH_TRI_MIN_SOLID_ANGLE, before 2026-12-23); 1e30: always by area.
+ * 0.3 sr measured best of 0, 0.1, 0.3 and 1e30 over cornell_box (all by
+ * area there) and near_light (scripts/bench-nee.sh). */
+#ifndef LIGHT_AREA_BELOW_SR
+#define LIGHT_AREA_BELOW_SR 0.3f
+#endif
+/* 1: a LIGHT_QUAD light is one spherical rectangle; 0: two spherical triangles. */
+#ifndef LIGHT_SPH_RECT
+#define LIGHT_SPH_RECT 1
+#endif
 #define LIGHT_DIR_DISC_DISTANCE 2.0f
 #define LIGHT_DIR_SHADOW_LENGTH 4.0f
 
-QFN int light_select(const SceneView* s, float u, float* pdf) {
+/* A light in proportion to its power, O(1): slot floor(u n) of the host's
+ * alias table (Vose) keeps its light with probability alias_q, else gives
+ * its alias. *rest is u's unused part, uniform in [0, 1) and independent of
+ * the choice (for the triangle of an area light). */
+QFN int light_select(const SceneView* s, float u, float* pdf, float* rest) {
   int n = s->p->light_count;
-  int lo = 0, hi = n - 1;
-  while (lo < hi) { /* first light whose cdf exceeds u */
-    int mid = (lo + hi) / 2;
-    if (s->lights[mid].select_cdf > u) hi = mid; else lo = mid + 1;
-  }
-  *pdf = s->lights[lo].select_pdf;
-  return lo;
+  float un = u * (float)n;
+  int slot = (int)un < n - 1 ? (int)un : n - 1;
+  float f = clamp(un - (float)slot, 0.0f, LIGHT_U01_MAX);
+  float q = s->lights[slot].alias_q;
+  int keep = f < q;
+  int li = keep ? slot : s->lights[slot].alias;
+  *rest = clamp(keep ? f / q : (f - q) / qmax(1.0f - q, LIGHT_SELECT_PDF_MIN), 0.0f, LIGHT_U01_MAX);
+  *pdf = s->lights[li].select_pdf;
+  return li;
 }
 
 /* A triangle of area light `l`, chosen in proportion to its area. */
@@ -184,6 +206,32 @@ QFN float sphere_light_pdf(QG const Light* l, vec3 p, vec3 y, vec3 ny) {
 QFN float disk_light_pdf(QG const Light* l, vec3 p, vec3 y) { return light_area_pdf(p, y, V3(l->dir), l->area); }
 #endif
 
+/* The rule above: does p see the emitter (centre c, unit normal n, area)
+ * under enough solid angle to sample it by solid angle? */
+QFN int light_by_solid_angle(vec3 p, vec3 c, vec3 n, float area) {
+  vec3 d = vsub(c, p);
+  float d2 = vlen2(d);
+  return fabs(vdot(d, n)) * area >= LIGHT_AREA_BELOW_SR * d2 * sqrt(d2);
+}
+
+/* The quad of a LIGHT_QUAD light: corner *c, edges *ex, *ey, unit normal (returned). */
+QFN vec3 light_quad(const SceneView* s, QG const Light* l, vec3* c, vec3* ex, vec3* ey) {
+  QG const EmitTri* e = &s->emit[l->first_tri];
+  *c = v3ga(e->p0);
+  *ex = v3ga(e->e1);
+  *ey = v3ga(s->emit[l->first_tri + 1].e2);
+  return emit_tri_normal(e);
+}
+
+/* The spherical rectangle of quad light l seen from p, when it is sampled so
+ * (the rule, then SPH_TRI_MIN_SOLID_ANGLE); 0: by area. */
+QFN int light_quad_rect(const SceneView* s, QG const Light* l, vec3 p, SphRect* r) {
+  vec3 c, ex, ey;
+  vec3 n = light_quad(s, l, &c, &ex, &ey);
+  if (!light_by_solid_angle(p, vadd(c, vscale(vadd(ex, ey), 0.5f)), n, l->area)) return 0;
+  return sph_rect_make(p, c, ex, ey, r) && r->solid_angle > SPH_TRI_MIN_SOLID_ANGLE;
+}
+
 typedef struct {
   vec3 wi;     /* unit direction from the shading point to the light */
   float dist;  /* distance to the sampled point (shadow ray length) */
@@ -193,12 +241,21 @@ typedef struct {
   int light;
 } LightSample;
 
+/* A light sample toward wi at distance dist of solid-angle pdf `pdf` (light selection included). */
+QFN int light_sample_set(LightSample* ls, QG const Light* l, vec3 wi, float dist, float pdf) {
+  ls->wi = wi;
+  ls->dist = dist;
+  ls->pdf = pdf;
+  ls->li = vscale(v3ga(l->value), 1.0f / pdf);
+  return 1;
+}
+
 /* Next-event estimation: a light point seen from `p`. Returns 0 when the
  * sample carries no light (back side of a one-sided emitter, degenerate). */
 QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, LightSample* ls) {
   if (s->p->light_count <= 0) return 0;
-  float sel_pdf;
-  int li = light_select(s, u0, &sel_pdf);
+  float sel_pdf, ut;
+  int li = light_select(s, u0, &sel_pdf, &ut);
   QG const Light* l = &s->lights[li];
   ls->light = li;
   ls->delta = 0;
@@ -277,18 +334,36 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
       pdf = sel_pdf * light_area_toward(p, y, nl, l->area, l->flags & LIGHT_TWO_SIDED, &wi, &dist);
     }
     if (!(pdf > 0.0f) || !(dist > 0.0f)) return 0;
-    ls->wi = wi;
-    ls->dist = dist;
-    ls->pdf = pdf;
-    ls->li = vscale(v3ga(l->value), 1.0f / pdf);
-    return 1;
+    return light_sample_set(ls, l, wi, dist, pdf);
+  }
+#endif
+#if LIGHT_SPH_RECT
+  if (l->flags & LIGHT_QUAD) {
+    /* One rectangle: by its solid angle, or uniformly by area. */
+    vec3 c, ex, ey;
+    vec3 nl = light_quad(s, l, &c, &ex, &ey);
+    if (fabs(vdot(vsub(p, c), nl)) <= LIGHT_PLANE_EPS * sqrt(l->area)) return 0;
+    SphRect sr;
+    vec3 wi;
+    float dist, pdf;
+    if (light_quad_rect(s, l, p, &sr)) {
+      vec3 d = vsub(sph_rect_sample(&sr, u1, u2), p);
+      dist = vlen(d);
+      if (!(dist > 0.0f)) return 0;
+      wi = vscale(d, 1.0f / dist);
+      if (!(l->flags & LIGHT_TWO_SIDED) && vdot(nl, wi) >= 0.0f) return 0;
+      pdf = sel_pdf / sr.solid_angle;
+    } else {
+      vec3 y = vadd(c, vadd(vscale(ex, u1), vscale(ey, u2)));
+      pdf = sel_pdf * light_area_toward(p, y, nl, l->area, l->flags & LIGHT_TWO_SIDED, &wi, &dist);
+      if (!(pdf > 0.0f)) return 0;
+    }
+    return light_sample_set(ls, l, wi, dist, pdf);
   }
 #endif
   /* Area light: uniform in area over the light (triangle by area, then uniform
    * in the triangle), so pdf_area = 1 / A_light; pdf_solid = pdf_area d^2 / cos_l. */
-  /* u0 was used for the light; reuse its remainder for the triangle choice. */
-  float lo_cdf = li > 0 ? s->lights[li - 1].select_cdf : 0.0f;
-  float ut = clamp((u0 - lo_cdf) / qmax(sel_pdf, LIGHT_SELECT_PDF_MIN), 0.0f, LIGHT_U01_MAX);
+  /* u0 was used for the light; its remainder ut chooses the triangle. */
   int ti = light_pick_triangle(s, l, ut);
   QG const EmitTri* e = &s->emit[ti];
   vec3 p0 = v3ga(e->p0), e1 = v3ga(e->e1), e2 = v3ga(e->e2);
@@ -302,7 +377,8 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
   SphTri st;
   vec3 wi;
   float dist, pdf;
-  if (sph_tri_make(p, p0, vadd(p0, e1), vadd(p0, e2), &st) && sph_tri_use_solid_angle(&st)) {
+  if (light_by_solid_angle(p, vadd(p0, vscale(vadd(e1, e2), 1.0f / 3.0f)), nl, e->area) &&
+      sph_tri_make(p, p0, vadd(p0, e1), vadd(p0, e2), &st) && sph_tri_use_solid_angle(&st)) {
     wi = sph_tri_sample(&st, u1, u2);
     dist = ray_plane_distance(p, wi, p0, nl);
     if (!(dist > 0.0f)) return 0;
@@ -315,11 +391,7 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
     pdf = sel_pdf * light_area_toward(p, y, nl, l->area, l->flags & LIGHT_TWO_SIDED, &wi, &dist);
     if (!(pdf > 0.0f)) return 0;
   }
-  ls->wi = wi;
-  ls->dist = dist;
-  ls->pdf = pdf;
-  ls->li = vscale(v3ga(l->value), 1.0f / pdf);
-  return 1;
+  return light_sample_set(ls, l, wi, dist, pdf);
 }
 
 /* The solid-angle pdf with which light_sample would have produced the hit
@@ -333,10 +405,19 @@ QFN float light_pdf(const SceneView* s, int li, int prim, vec3 p, vec3 y, vec3 n
   if (l->kind == LIGHT_SPHERE) return l->select_pdf * sphere_light_pdf(l, p, y, ny);
   if (l->kind == LIGHT_DISK) return l->select_pdf * disk_light_pdf(l, p, y);
 #endif
+#if LIGHT_SPH_RECT
+  if (l->flags & LIGHT_QUAD) {
+    SphRect sr;
+    if (light_quad_rect(s, l, p, &sr)) return l->select_pdf / sr.solid_angle;
+    return l->select_pdf * light_area_pdf(p, y, ny, l->area);
+  }
+#endif
   QG const TriVerts* tv = &s->tris[prim];
   float tri_area = s->shade[prim].area;
+  vec3 t0 = v3ga(tv->p0), t1 = v3ga(tv->p1), t2 = v3ga(tv->p2);
   SphTri st;
-  if (sph_tri_make(p, v3ga(tv->p0), v3ga(tv->p1), v3ga(tv->p2), &st) && sph_tri_use_solid_angle(&st))
+  if (light_by_solid_angle(p, vscale(vadd(t0, vadd(t1, t2)), 1.0f / 3.0f), ny, tri_area) &&
+      sph_tri_make(p, t0, t1, t2, &st) && sph_tri_use_solid_angle(&st))
     return l->select_pdf * (tri_area / l->area) / st.solid_angle;
   return l->select_pdf * light_area_pdf(p, y, ny, l->area);
 }
@@ -352,8 +433,8 @@ typedef struct {
 
 QFN int light_emit_photon(const SceneView* s, float u0, float u1, float u2, float u3, float u4, PhotonStart* ps) {
   if (s->p->light_count <= 0) return 0;
-  float sel_pdf;
-  int li = light_select(s, u0, &sel_pdf);
+  float sel_pdf, ut;
+  int li = light_select(s, u0, &sel_pdf, &ut);
   QG const Light* l = &s->lights[li];
   vec3 value = v3ga(l->value);
   ps->n = v3s(0.0f);
@@ -426,8 +507,6 @@ QFN int light_emit_photon(const SceneView* s, float u0, float u1, float u2, floa
   } else
 #endif
   {
-    float lo_cdf = li > 0 ? s->lights[li - 1].select_cdf : 0.0f;
-    float ut = clamp((u0 - lo_cdf) / qmax(sel_pdf, LIGHT_SELECT_PDF_MIN), 0.0f, LIGHT_U01_MAX);
     QG const EmitTri* e = &s->emit[light_pick_triangle(s, l, ut)];
     vec3 bary = sample_triangle(u1, u2);
     ps->o = vadd(v3ga(e->p0), vadd(vscale(v3ga(e->e1), bary.y), vscale(v3ga(e->e2), bary.z)));

@@ -240,7 +240,8 @@ typedef struct {
   float inv_transition; /* spot: 1 / (cutoff - beam width), 1e30 when they are equal */
   float radius;         /* sphere, disk: radius */
   int prim;             /* sphere, disk: its scene primitive (TriShade index before the BVH order), -1 invisible */
-  float pad_l[2];
+  float alias_q;        /* Vose alias table (host/scene/lights.cpp): slot i keeps light i with */
+  int alias;            /* probability alias_q, else gives light `alias` (lights.h, light_select) */
 } Light;
 
 #define LIGHT_AREA 0
@@ -252,6 +253,7 @@ typedef struct {
 #define LIGHT_DISK 6   /* FEAT_ANALYTIC: an exact disk, centre pos, unit normal dir (front), radius */
 #define LIGHT_TWO_SIDED 1
 #define LIGHT_INVISIBLE 2
+#define LIGHT_QUAD 4 /* area light of one rectangle, emit[first_tri] = p0 p1 p2, emit[first_tri + 1] = p0 p2 p3 */
 
 /* A triangle of an area light, with its cumulative area within the light. */
 typedef struct {

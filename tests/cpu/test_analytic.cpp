@@ -18,6 +18,7 @@
 
 #include "bvh/bvh_build.h"
 #include "chi2.h"
+#include "d3.h"
 #include "device/device_scene.h"
 #include "kernels/shared/intersect.h"
 #include "kernels/shared/lights.h"
@@ -28,16 +29,7 @@ using namespace quasar;
 
 namespace {
 
-struct D3 {
-  double x, y, z;
-};
-D3 dd(vec3 v) { return {v.x, v.y, v.z}; }
-D3 operator-(D3 a, D3 b) { return {a.x - b.x, a.y - b.y, a.z - b.z}; }
-D3 operator+(D3 a, D3 b) { return {a.x + b.x, a.y + b.y, a.z + b.z}; }
-D3 operator*(D3 a, double s) { return {a.x * s, a.y * s, a.z * s}; }
-double dot(D3 a, D3 b) { return a.x * b.x + a.y * b.y + a.z * b.z; }
-double len(D3 a) { return std::sqrt(dot(a, a)); }
-D3 cross(D3 a, D3 b) { return {a.y * b.z - a.z * b.y, a.z * b.x - a.x * b.z, a.x * b.y - a.y * b.x}; }
+using namespace d3;
 
 TriVerts sphere_rec(vec3 c, float r) {
   TriVerts t;

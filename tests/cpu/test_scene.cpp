@@ -119,7 +119,7 @@ TEST(SceneFiles, CornellBox) {
   ASSERT_EQ(s.lights.size(), 1u);
   const Light& l = s.lights[0];
   EXPECT_EQ(l.kind, LIGHT_AREA);
-  EXPECT_EQ(l.flags, 0);
+  EXPECT_EQ(l.flags, LIGHT_QUAD);  // one rectangle: sampled as one spherical rectangle
   EXPECT_EQ(l.tri_count, 2);
   EXPECT_NEAR(l.area, 0.130f * 0.105f, 1e-7f);
   const double lum = 0.2126 * 17 + 0.7152 * 12 + 0.0722 * 4;
@@ -145,7 +145,7 @@ TEST(SceneFiles, CornellQsInvisibleUpwardLight) {
   Scene s = load_scene(kSrc + "/scenes/cornell_qs.json");
   EXPECT_EQ(s.triangle_count(), 5u * 2 + 2 * 10);  // the light is not in the BVH
   ASSERT_EQ(s.lights.size(), 1u);
-  EXPECT_EQ(s.lights[0].flags, LIGHT_INVISIBLE);
+  EXPECT_EQ(s.lights[0].flags, LIGHT_INVISIBLE | LIGHT_QUAD);
   ASSERT_EQ(s.emit_tris.size(), 2u);
   for (const EmitTri& e : s.emit_tris) {
     EXPECT_NEAR(e.p0[1], 0.5468f, 1e-6f);
@@ -200,7 +200,7 @@ TEST(SceneLights, SelectionByPower) {
                                                  {"type": "directional", "direction": [0, -2, 0], "irradiance": [3, 3, 3]}])"));
   ASSERT_EQ(s.lights.size(), 3u);
   EXPECT_EQ(s.lights[0].kind, LIGHT_AREA);
-  EXPECT_EQ(s.lights[0].flags, LIGHT_TWO_SIDED);
+  EXPECT_EQ(s.lights[0].flags, LIGHT_TWO_SIDED | LIGHT_QUAD);
   EXPECT_NEAR(s.lights[0].power, M_PI * 0.5 * 2.0 * 2.0, 1e-4);  // pi A L, twice
   EXPECT_NEAR(s.lights[1].power, 4.0 * M_PI, 1e-4);
   const double r2 = 1.0 + 1.0 + 1.0;  // half-diagonal of the [-1,1]x[0,2]x[-1,1] bounds, squared
