@@ -36,9 +36,9 @@
  * through that disc, E pi R^2. */
 /* Next-event estimation on area lights (docs/performance.md, "Light
  * sampling"): an emitter triangle (or a LIGHT_QUAD rectangle) whose solid
- * angle seen from p, estimated as area |cos| / d^2 at its centre, is below
- * LIGHT_AREA_BELOW_SR is sampled by area (no trigonometry), otherwise by its
- * spherical triangle (rectangle). 0: always by solid angle (down to
+ * angle seen from p is below LIGHT_AREA_BELOW_SR by an upper bound
+ * (light_by_solid_angle) is sampled by area (no trigonometry), otherwise by
+ * its spherical triangle (rectangle). 0: always by solid angle (down to
  * SPH_TRI_MIN_SOLID_ANGLE, before 2026-12-23); 1e30: always by area.
  * 0.3 sr measured best of 0, 0.1, 0.3 and 1e30 over cornell_box (all by
  * area there) and near_light (scripts/bench-nee.sh). */
@@ -206,12 +206,26 @@ QFN float sphere_light_pdf(QG const Light* l, vec3 p, vec3 y, vec3 ny) {
 QFN float disk_light_pdf(QG const Light* l, vec3 p, vec3 y) { return light_area_pdf(p, y, V3(l->dir), l->area); }
 #endif
 
-/* The rule above: does p see the emitter (centre c, unit normal n, area)
- * under enough solid angle to sample it by solid angle? */
-QFN int light_by_solid_angle(vec3 p, vec3 c, vec3 n, float area) {
+/* The rule above: does p see the emitter (centre c, unit normal n, area,
+ * every point within rho of c) under enough solid angle to sample it by
+ * solid angle? The solid angle is bounded above: each point y of the emitter
+ * is at least d_min = |c - p| - rho from p and its cosine toward p is
+ * h / |y - p| <= h / d_min (h: p's height above the plane), so
+ * Omega <= area h / d_min^3; p within rho of c: by solid angle. (area |cos| / d^2
+ * at the centre alone is no bound: from 2 mm above cornell_qs's lamp it says
+ * 0.01-0.2 sr where the lamp fills 5-6 sr, and area sampling there gives a
+ * 1 / d^2 tail that broke QuasiSpecular.ModifiedCornellBox; h11.) */
+QFN int light_by_solid_angle(vec3 p, vec3 c, vec3 n, float area, float rho) {
   vec3 d = vsub(c, p);
-  float d2 = vlen2(d);
-  return fabs(vdot(d, n)) * area >= LIGHT_AREA_BELOW_SR * d2 * sqrt(d2);
+  float d_min = vlen(d) - rho;
+  if (!(d_min > 0.0f)) return 1;
+  return fabs(vdot(d, n)) * area >= LIGHT_AREA_BELOW_SR * d_min * d_min * d_min;
+}
+
+/* The bounding radius about its centroid of the triangle p0, p0 + e1, p0 + e2. */
+QFN float tri_bound_radius(vec3 e1, vec3 e2) {
+  float a = vlen2(vadd(e1, e2)), b = vlen2(vsub(vscale(e1, 2.0f), e2)), c = vlen2(vsub(vscale(e2, 2.0f), e1));
+  return sqrt(qmax(a, qmax(b, c))) * (1.0f / 3.0f);
 }
 
 /* The quad of a LIGHT_QUAD light: corner *c, edges *ex, *ey, unit normal (returned). */
@@ -228,7 +242,8 @@ QFN vec3 light_quad(const SceneView* s, QG const Light* l, vec3* c, vec3* ex, ve
 QFN int light_quad_rect(const SceneView* s, QG const Light* l, vec3 p, SphRect* r) {
   vec3 c, ex, ey;
   vec3 n = light_quad(s, l, &c, &ex, &ey);
-  if (!light_by_solid_angle(p, vadd(c, vscale(vadd(ex, ey), 0.5f)), n, l->area)) return 0;
+  vec3 half_diag = vscale(vadd(ex, ey), 0.5f);
+  if (!light_by_solid_angle(p, vadd(c, half_diag), n, l->area, vlen(half_diag))) return 0;
   return sph_rect_make(p, c, ex, ey, r) && r->solid_angle > SPH_TRI_MIN_SOLID_ANGLE;
 }
 
@@ -377,7 +392,7 @@ QFN int light_sample(const SceneView* s, vec3 p, float u0, float u1, float u2, L
   SphTri st;
   vec3 wi;
   float dist, pdf;
-  if (light_by_solid_angle(p, vadd(p0, vscale(vadd(e1, e2), 1.0f / 3.0f)), nl, e->area) &&
+  if (light_by_solid_angle(p, vadd(p0, vscale(vadd(e1, e2), 1.0f / 3.0f)), nl, e->area, tri_bound_radius(e1, e2)) &&
       sph_tri_make(p, p0, vadd(p0, e1), vadd(p0, e2), &st) && sph_tri_use_solid_angle(&st)) {
     wi = sph_tri_sample(&st, u1, u2);
     dist = ray_plane_distance(p, wi, p0, nl);
@@ -416,7 +431,8 @@ QFN float light_pdf(const SceneView* s, int li, int prim, vec3 p, vec3 y, vec3 n
   float tri_area = s->shade[prim].area;
   vec3 t0 = v3ga(tv->p0), t1 = v3ga(tv->p1), t2 = v3ga(tv->p2);
   SphTri st;
-  if (light_by_solid_angle(p, vscale(vadd(t0, vadd(t1, t2)), 1.0f / 3.0f), ny, tri_area) &&
+  if (light_by_solid_angle(p, vscale(vadd(t0, vadd(t1, t2)), 1.0f / 3.0f), ny, tri_area,
+                           tri_bound_radius(vsub(t1, t0), vsub(t2, t0))) &&
       sph_tri_make(p, t0, t1, t2, &st) && sph_tri_use_solid_angle(&st))
     return l->select_pdf * (tri_area / l->area) / st.solid_angle;
   return l->select_pdf * light_area_pdf(p, y, ny, l->area);

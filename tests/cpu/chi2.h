@@ -25,8 +25,8 @@ namespace chi2 {
 // Phong lobe at n = 1 .. 1e6 (7), Lambert + lobe (2), HG at seven g (7), GGX
 // conductor at alpha 1e-3 .. 1, isotropic and anisotropic (6), plastic (3),
 // sphere light cones (2), rough dielectric on the sphere (8) and around its lobes (8),
-// quad lights by spherical rectangle and by area (5), a triangle light both ways (2).
-constexpr int kTestCount = 51;
+// quad lights by spherical rectangle and by area (7), a triangle light both ways (2).
+constexpr int kTestCount = 53;
 constexpr double kAlpha = 0.01;
 inline double sidak_level() { return 1.0 - std::pow(1.0 - kAlpha, 1.0 / kTestCount); }
 

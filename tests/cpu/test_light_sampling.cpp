@@ -3,6 +3,10 @@
 // - the alias table picks each light with exactly its power fraction, and
 //   the part of the number it leaves is uniform for each light (exact
 //   frequencies over a stratified grid of numbers);
+// - the rule that picks area sampling bounds the solid angle from above, and
+//   next-event estimates of the irradiance at points 2 mm from a quad
+//   light's plane (cornell_qs's ceiling), above it and beside it, match
+//   Lambert's formula with a per-sample spread of at most 3 times the mean;
 // - a quad light (LIGHT_QUAD) sampled by its spherical rectangle, and by
 //   area where it subtends little, and a single emitter triangle sampled by
 //   its spherical triangle, or by area (LIGHT_AREA_BELOW_SR's rule): every sample lands on the emitter, the
@@ -143,11 +147,119 @@ TEST(QuadLight, SphericalRectangleChiSquareAndMisPdf) {
   check_quad(v3(0.30f, 0.5467f, 0.26f), c, ex, ey, true, 101, "quad 2 mm below");
   check_quad(v3(0.25f, 0.45f, 0.30f), c, ex, ey, true, 103, "quad 0.1 m below");
   check_quad(v3(0.6f, 0.2f, 0.35f), v3(0, 0, 0), v3(0.4f, 0.3f, 0), v3(-0.3f, 0.4f, 0.2f), true, 107, "quad oblique");
+  // In the lamp's plane's neighbourhood, beside it (cornell_qs's ceiling is 2 mm from its lamp's plane):
+  // 1.3 cm beside (0.23 sr) by the rectangle, 15 cm beside by area.
+  check_quad(v3(0.20f, 0.5467f, 0.26f), c, ex, ey, true, 137, "quad 2 mm off its plane, 1.3 cm beside");
+  check_quad(v3(0.05f, 0.5467f, 0.26f), c, ex, ey, false, 139, "quad 2 mm off its plane, 15 cm beside, by area");
   // From the floor (0.03 sr): area sampling by the rule (LIGHT_AREA_BELOW_SR).
   check_quad(v3(0.05f, 0.0f, 0.05f), c, ex, ey, false, 131, "quad from the floor, by area");
   // 40 m away: under SPH_TRI_MIN_SOLID_ANGLE, sampled by area.
   check_quad(v3(0.3f, -40.0f, 0.3f), c, ex, ey, false, 109, "quad far, by area");
 }
+
+// Irradiance at p (unit normal n, double) from a polygon of unit radiance
+// seen from its front: Lambert's formula, (1/2) sum of each edge's angle
+// times n . the unit normal of the plane through p and the edge.
+double lambert_irradiance(D3 p, D3 n, const std::vector<D3>& poly) {
+  double e = 0.0;
+  for (size_t i = 0; i < poly.size(); ++i) {
+    D3 a = poly[i] - p, b = poly[(i + 1) % poly.size()] - p;
+    a = a * (1.0 / len(a));
+    b = b * (1.0 / len(b));
+    D3 c = cross(a, b);
+    double lc = len(c);
+    e += std::atan2(lc, dot(a, b)) * dot(n, c) / lc;
+  }
+  return std::fabs(0.5 * e);
+}
+
+// cornell_qs's lamp: 0.13 x 0.105 m at y = 0.5468, facing up, 2 mm under the ceiling (y = 0.5488).
+const vec3 kQsLamp[4] = {v3(0.213f, 0.5468f, 0.227f), v3(0.213f, 0.5468f, 0.332f), v3(0.343f, 0.5468f, 0.332f),
+                         v3(0.343f, 0.5468f, 0.227f)};
+
+}  // namespace
+
+// Where the rule samples by area, the solid angle (Van Oosterom-Strackee, in
+// double) is below LIGHT_AREA_BELOW_SR: at points of cornell_qs's ceiling, of
+// the lamp's plane and between (2 mm to 1 um from the plane, over the lamp and
+// up to 0.3 m beside it), and of the box; for the quad and for each of its
+// triangles. (area |cos| / d^2 at the centre, the rule before h11, said
+// 0.01-0.2 sr 2 mm over the lamp, where it subtends 5-6 sr.)
+TEST(AreaLightRule, AreaOnlyBelowTheSolidAngleBound) {
+  const vec3* q = kQsLamp;
+  const vec3 ex = vsub(q[1], q[0]), ey = vsub(q[3], q[0]);
+  const vec3 n = vnormalize(vcross(ex, ey));
+  const vec3 half_diag = vscale(vadd(ex, ey), 0.5f), centre = vadd(q[0], half_diag);
+  const vec3 tris[2][3] = {{q[0], q[1], q[2]}, {q[0], q[2], q[3]}};
+  std::mt19937 g(chi2::seed(149));
+  std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+  std::vector<vec3> points;
+  for (float h : {0.002f, 1e-3f, 1e-4f, 1e-6f, -0.002f})
+    for (int i = 0; i <= 60; ++i)
+      for (int k = 0; k <= 60; ++k) points.push_back(v3(-0.05f + 0.01f * i, 0.5468f + h, -0.05f + 0.01f * k));
+  for (int i = 0; i < 20000; ++i) points.push_back(v3(0.556f * u01(g), 0.5488f * u01(g), 0.5592f * u01(g)));
+  int by_area = 0, failures = 0;
+  for (vec3 p : points) {
+    const D3 P = dd(p);
+    const double omega_quad =
+        solid_angle_vos(dd(q[0]) - P, dd(q[1]) - P, dd(q[2]) - P) + solid_angle_vos(dd(q[0]) - P, dd(q[2]) - P, dd(q[3]) - P);
+    if (!light_by_solid_angle(p, centre, n, 0.13f * 0.105f, vlen(half_diag))) {
+      ++by_area;
+      if (!(omega_quad < LIGHT_AREA_BELOW_SR) && failures++ < 5)
+        ADD_FAILURE() << "quad by area at (" << p.x << ", " << p.y << ", " << p.z << "): it subtends " << omega_quad << " sr";
+    }
+    for (const auto& t : tris) {
+      const vec3 e1 = vsub(t[1], t[0]), e2 = vsub(t[2], t[0]);
+      const double omega = solid_angle_vos(dd(t[0]) - P, dd(t[1]) - P, dd(t[2]) - P);
+      const vec3 c = vadd(t[0], vscale(vadd(e1, e2), 1.0f / 3.0f));
+      if (!light_by_solid_angle(p, c, n, 0.5f * vlen(vcross(e1, e2)), tri_bound_radius(e1, e2)) &&
+          !(omega < LIGHT_AREA_BELOW_SR) && failures++ < 5)
+        ADD_FAILURE() << "triangle by area at (" << p.x << ", " << p.y << ", " << p.z << "): it subtends " << omega << " sr";
+    }
+  }
+  EXPECT_EQ(failures, 0);
+  EXPECT_GT(by_area, int(points.size() / 4)) << "the rule should still sample most of these points by area";
+}
+
+// Next-event estimation of the irradiance at points of cornell_qs's ceiling
+// (normal down, 2 mm above the lamp's plane), over the lamp and beside it:
+// the mean of Li cos / pdf over 200 000 samples against Lambert's formula
+// (|z| < 4.5), and the spread of one sample at most 3 times the irradiance
+// where the irradiance matters (over 1e-3 of the lamp's pi). Area sampling
+// over the lamp (the old rule) has a spread of 5-20: a tail of a few samples
+// a thousand times the mean, that a render's 64 samples a pixel miss (too
+// dark) or hit (one 8x8 block six times too bright).
+TEST(QuadLight, NextEventIrradianceNearTheLampsPlane) {
+  const vec3* q = kQsLamp;
+  AreaScene sc({q[0], q[1], q[2], q[0], q[2], q[3]}, true);
+  const std::vector<D3> poly = {dd(q[0]), dd(q[1]), dd(q[2]), dd(q[3])};
+  std::mt19937 g(chi2::seed(151));
+  std::uniform_real_distribution<float> u01(0.0f, 1.0f);
+  const int n = 200000;
+  for (float x : {0.0f, 0.1f, 0.15f, 0.2f, 0.21f, 0.212f, 0.22f, 0.25f, 0.278f, 0.33f, 0.34f, 0.342f, 0.35f, 0.4f, 0.5f})
+    for (float z : {0.10f, 0.228f, 0.2795f, 0.33f}) {
+      const vec3 p = v3(x, 0.5488f, z);
+      const double ref = lambert_irradiance(dd(p), {0, -1, 0}, poly);
+      double sum = 0, sum2 = 0;
+      for (int i = 0; i < n; ++i) {
+        LightSample ls;
+        const float a = u01(g), b = u01(g), c = u01(g);
+        if (!light_sample(&sc.view, p, a, b, c, &ls)) continue;
+        ASSERT_TRUE(std::isfinite(ls.li.x) && ls.pdf > 0.0f);
+        const double v = ls.li.x * std::max(0.0, -double(ls.wi.y));
+        sum += v;
+        sum2 += v * v;
+      }
+      const double mean = sum / n, sd = std::sqrt(std::max(0.0, sum2 / n - mean * mean));
+      const double z_score = (mean - ref) / (sd / std::sqrt(double(n)) + 1e-300);
+      EXPECT_LT(std::fabs(z_score), 4.5) << "at (" << x << ", " << z << "): " << mean << " against Lambert's " << ref;
+      if (ref > 1e-3 * M_PI)
+        EXPECT_LT(sd / ref, 3.0) << "at (" << x << ", " << z << "): one sample's spread " << sd / ref << " x the irradiance "
+                                 << ref;
+    }
+}
+
+namespace {
 
 // One two-sided emitter triangle seen from p (its back), in coordinates (u, v):
 // y = p0 + u ((1 - v) e1 + v e2), dA = 2 A u du dv; pdf_A from the solid
@@ -158,7 +270,7 @@ void check_tri(vec3 p, bool expect_solid_angle, unsigned seed, const char* name)
   sc.light.flags = LIGHT_TWO_SIDED;
   const vec3 nl = vnormalize(vcross(vsub(p1, p0), vsub(p2, p0)));
   const vec3 centre = vscale(vadd(p0, vadd(p1, p2)), 1.0f / 3.0f);
-  ASSERT_EQ(bool(light_by_solid_angle(p, centre, nl, sc.emit[0].area)), expect_solid_angle) << name;
+  ASSERT_EQ(bool(light_by_solid_angle(p, centre, nl, sc.emit[0].area, tri_bound_radius(vsub(p1, p0), vsub(p2, p0)))), expect_solid_angle) << name;
   const D3 P = dd(p), A0 = dd(p0), E1 = dd(p1) - A0, E2 = dd(p2) - A0, N = cross(E1, E2);
   const double area2 = len(N);
   const double omega = solid_angle_vos(A0 - P, dd(p1) - P, dd(p2) - P);
@@ -199,7 +311,7 @@ void check_tri(vec3 p, bool expect_solid_angle, unsigned seed, const char* name)
 
 TEST(TriangleLight, SphericalTriangleAndAreaChiSquareAndMisPdf) {
   check_tri(v3(0.167f, 0.444f, 1.449f), true, 113, "triangle 0.6 away, spherical");
-  check_tri(v3(0.3f, -0.2f, 0.1f), false, 127, "triangle 2 away, by area");
+  check_tri(v3(0.3f, -0.6f, -0.5f), false, 127, "triangle 2.8 away, by area");
 }
 
 // The loader marks a rectangle of two triangles (p0 p1 p2, p0 p2 p3) as LIGHT_QUAD, nothing else.
