@@ -46,7 +46,16 @@ std::string DeviceInfo::type_name() const {
   return "other";
 }
 
+// PoCL code-generates each kernel twice in a cold build: a generic work-group
+// function when the program's binary is read for the program cache, and one
+// specialised to the launch's local size at the first launch. The generic one
+// renders as fast on this project's kernels and a cold build costs about a
+// third less without the second (docs/performance.md, "Cold builds"), so
+// PoCL uses it unless the user sets the variable. Other drivers ignore it.
+static void apply_driver_defaults() { ::setenv("POCL_WORK_GROUP_SPECIALIZATION", "0", 0); }
+
 std::vector<DeviceInfo> list_devices() {
+  apply_driver_defaults();
   std::vector<DeviceInfo> out;
   std::vector<cl::Platform> platforms;
   try {
@@ -311,6 +320,15 @@ cl::Program ClContext::build(const std::string& main_file, const std::string& op
   rep.ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
   if (std::getenv("QUASAR_VERBOSE_BUILD") && !rep.log.empty())
     std::fprintf(stderr, "build log of kernels/%s (%s):\n%s\n", main_file.c_str(), options.c_str(), rep.log.c_str());
+  // One line a build, appended (a write under PIPE_BUF is atomic, so test
+  // processes running side by side do not interleave): which programs a run
+  // builds, from source or from the cache (docs/performance.md, "Cold builds").
+  if (const char* trace = std::getenv("QUASAR_BUILD_TRACE"); trace && *trace) {
+    if (FILE* f = std::fopen(trace, "a")) {
+      std::fprintf(f, "%s\t%s\t%s\t%.0f\n", main_file.c_str(), options.c_str(), rep.from_cache ? "cache" : "source", rep.ms);
+      std::fclose(f);
+    }
+  }
   if (report) *report = rep;
   return program;
 }
