@@ -45,9 +45,14 @@
 #ifndef LIGHT_AREA_BELOW_SR
 #define LIGHT_AREA_BELOW_SR 0.3f
 #endif
-/* 1: a LIGHT_QUAD light is one spherical rectangle; 0: two spherical triangles. */
+/* 1: a LIGHT_QUAD light is one spherical rectangle; 0: two spherical triangles.
+ * Off: with the rectangle, QuasiSpecular.ModifiedCornellBoxMatchesPathTracer
+ * reads a mean ratio of 1.031 against the path tracer (bound 0.02) and
+ * RoughDielectricRender.FloorLitThroughFrostedSlabAndPane qs BDD 2 max|z| 4.39
+ * (bound 4.32), with the area rule fixed; both pass with it off
+ * (docs/performance.md, h11). Not understood yet. */
 #ifndef LIGHT_SPH_RECT
-#define LIGHT_SPH_RECT 1
+#define LIGHT_SPH_RECT 0
 #endif
 #define LIGHT_DIR_DISC_DISTANCE 2.0f
 #define LIGHT_DIR_SHADOW_LENGTH 4.0f
