@@ -6,6 +6,7 @@
 #   rect   LIGHT_SPH_RECT 1, LIGHT_AREA_BELOW_SR 0     one spherical rectangle per quad light
 #   area   LIGHT_AREA_BELOW_SR 1e30                    uniform by area (Mitsuba 3's rule)
 #   rule   LIGHT_SPH_RECT 1, LIGHT_AREA_BELOW_SR $RULE area below RULE sr (A cos / d^2), else solid angle
+#   trirule LIGHT_SPH_RECT 0, LIGHT_AREA_BELOW_SR $RULE  the same rule over spherical triangles
 # Noise: two renders of SPP spp with seeds 1 and 2; relMSE(seed 1, seed 2) / 2 is one render's
 # relMSE (no reference, so no reference noise), times SPP its noise per sample. Speed: the
 # medians of REPS interleaved runs (scripts/bench-ab.sh's method, A B C D A B C D ...).
@@ -31,6 +32,7 @@ trap 'rm -rf "$TMP"' EXIT
 defaults() { # variant -> "SPH_RECT BELOW_SR"
   case "$1" in
     tri) echo "0 0.0f" ;;
+    trirule) echo "0 ${RULE}f" ;;
     rect) echo "1 0.0f" ;;
     area) echo "1 1e30f" ;;
     rule) echo "1 ${RULE}f" ;;

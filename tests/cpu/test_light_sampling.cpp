@@ -141,6 +141,7 @@ void check_quad(vec3 p, vec3 c, vec3 ex, vec3 ey, bool expect_solid_angle, unsig
 }
 
 TEST(QuadLight, SphericalRectangleChiSquareAndMisPdf) {
+  if (!LIGHT_SPH_RECT) GTEST_SKIP() << "LIGHT_SPH_RECT 0: quad lights are sampled as two spherical triangles (lights.h)";
   // The Cornell light (0.13 x 0.105 m, facing down) seen from 2 mm below,
   // from the floor under a corner, and a rectangle seen obliquely.
   const vec3 c = v3(0.343f, 0.5487f, 0.227f), ex = v3(0.0f, 0.0f, 0.105f), ey = v3(-0.13f, 0.0f, 0.0f);
