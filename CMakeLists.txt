@@ -68,9 +68,14 @@ add_library(quasar_core STATIC ${QUASAR_HOST_SOURCES} ${EMBED_OUT})
 target_include_directories(quasar_core PUBLIC ${CMAKE_SOURCE_DIR} ${CMAKE_SOURCE_DIR}/host
                            ${RANDOM123_INCLUDE_DIR} ${NANOFLANN_INCLUDE_DIR} ${TINYGLTF_INCLUDE_DIR})
 target_compile_definitions(quasar_core PUBLIC
-  CL_TARGET_OPENCL_VERSION=120 CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120
+  CL_TARGET_OPENCL_VERSION=120 CL_HPP_TARGET_OPENCL_VERSION=120 CL_HPP_MINIMUM_OPENCL_VERSION=120 CL_HPP_ENABLE_EXCEPTIONS
   QUASAR_VERSION="${PROJECT_VERSION}" QUASAR_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 target_compile_options(quasar_core PRIVATE -Wall -Wextra -Wno-unused-parameter -Wno-unused-function)
+option(QUASAR_PCH "Precompile the standard, JSON and OpenCL headers for the core (faster clean builds)" ON)
+if(QUASAR_PCH)
+  target_precompile_headers(quasar_core PRIVATE <algorithm> <cmath> <cstdio> <cstdlib> <cstring> <functional> <map>
+    <memory> <sstream> <fstream> <stdexcept> <string> <vector> <nlohmann/json.hpp> <CL/opencl.hpp>)
+endif()
 target_link_libraries(quasar_core PUBLIC OpenCL::OpenCL embree TBB::tbb OpenSSL::Crypto
   nlohmann_json::nlohmann_json tinyobjloader::tinyobjloader assimp::assimp pugixml::pugixml OpenImageIO::OpenImageIO Threads::Threads)
 

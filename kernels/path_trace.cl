@@ -5,6 +5,7 @@
  * finite are dropped and counted in bad[2 i], paths that reached the safety
  * bound of shared/path_depth.h in bad[2 i + 1]. kernels/path_wavefront.cl is
  * the same tracer in stages. */
+#define QUASAR_PROGRAM_BITS FEAT_PATH_TRACER_BITS /* shared/features.h */
 #include "shared/path_integrator.h"
 
 __kernel void path_trace(SCENE_VIEW_ARGS, __global float* out, __global int* bad, __global int* rays_out) {

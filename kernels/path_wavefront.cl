@@ -27,6 +27,7 @@
  * in the megakernel's order, so the two images agree to the last bit.
  * Media take the megakernel (the host chooses it): their free flights and
  * transmittance shadow rays are not staged here. */
+#define QUASAR_PROGRAM_BITS FEAT_PATH_TRACER_BITS /* shared/features.h */
 #include "shared/path_integrator.h"
 
 #if QF_MEDIA

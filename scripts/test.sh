@@ -14,6 +14,15 @@ export QUASAR_CACHE_DIR="${QUASAR_CACHE_DIR:-$PWD/build/program-cache}"
 # checkout's run reads the first one's compiled kernels and its test time says
 # nothing about a fresh CI machine (docs/performance.md, "Cold builds").
 export POCL_CACHE_DIR="${POCL_CACHE_DIR:-$PWD/build/pocl-cache}"
+# Features compiled into every program besides each scene's own
+# (--features-always, docs/performance.md "Fewer programs"): the cheap bits,
+# whose code adds under a second to a cold build and nothing measurable to a
+# render, so that the render tests' ~40 scenes share about half as many
+# programs. Features.AlwaysCompiledFeaturesKeepTheImage checks that the images
+# are those of the specialised programs, bit for bit; the Features.* tests
+# build the specialised programs themselves. QUASAR_FEATURES_ALWAYS= (empty)
+# tests with every program specialised.
+export QUASAR_FEATURES_ALWAYS="${QUASAR_FEATURES_ALWAYS-checker|texture|lobe|mirror|dielectric|point|directional|spot}"
 # PoCL's two drivers, which CheckDevicesCommand.RunsEveryCheckAndPasses
 # compares with each other (POCL_DEVICES="basic pthread"): listed for the log.
 POCL_DEVICES="basic pthread" build/quasar devices || true

@@ -2,7 +2,9 @@
 // from the embedded kernel sources through an on-disk binary cache, buffers
 // with named, size-reporting allocation errors.
 #pragma once
+#ifndef CL_HPP_ENABLE_EXCEPTIONS  // also a compile definition of quasar_core (its precompiled header)
 #define CL_HPP_ENABLE_EXCEPTIONS
+#endif
 #include <CL/opencl.hpp>
 
 #include <cstdint>

@@ -66,6 +66,9 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
                   "take mega); default: QUASAR_PT_KERNEL, else mega")
       ->transform(CLI::CheckedTransformer(std::map<std::string, PtKernel>{{"mega", PtKernel::Mega},
                                                                           {"wavefront", PtKernel::Wavefront}}));
+  sub->add_option("--features-always", o.features_always,
+                  "features compiled into every program besides the scene's, e.g. checker|point|spot: scenes that "
+                  "differ only in them share a binary (same image; default: QUASAR_FEATURES_ALWAYS, else none)");
   sub->add_option("--variant", variant, "quasi-specular variant: main (eq. 13) | alt (eq. 15)")
       ->check(CLI::IsMember({"main", "alt"}));
   auto* spp = sub->add_option("--spp", o.spp, "samples per pixel (total)")->check(CLI::Range(1, 1 << 30));

@@ -39,6 +39,16 @@ constexpr long long kPhotonsStoredPerEmitted = 4;
 constexpr PtKernel kDefaultPtKernel = PtKernel::Mega;
 PtKernel resolve_pt_kernel(PtKernel k);  // Auto -> QUASAR_PT_KERNEL or kDefaultPtKernel (renderer.cpp)
 
+// Features compiled into every program besides the scene's own
+// (--features-always, else QUASAR_FEATURES_ALWAYS, else none; names as
+// feature_names prints them, e.g. "checker|point|spot"): scenes that differ
+// only in them then share one binary, which saves cold builds over a batch of
+// scenes (the test suite sets the cheap bits, docs/performance.md). The image
+// is the same bit for bit (Features.AlwaysCompiledFeaturesKeepTheImage);
+// "sensors" is refused (it changes the photon records). Throws
+// std::runtime_error naming the flag or variable on a bad list (renderer.cpp).
+uint32_t resolve_features_always(const std::string& list);
+
 struct RenderOptions {
   std::string scene;
   Method method = Method::PathTrace;
@@ -67,6 +77,7 @@ struct RenderOptions {
   int width = 0, height = 0;    // override the scene camera's resolution (0 = keep)
   bool photon_direct = false;   // direct light from photons instead of next-event estimation
   bool fast_math = false;       // -cl-fast-relaxed-math
+  std::string features_always;  // resolve_features_always: "" = QUASAR_FEATURES_ALWAYS, "none" = none
   // The BVH the kernels traverse: "4", "8" or "auto" (device/bvh_choice.h);
   // "" = the scene's render.bvh, else auto.
   std::string bvh;

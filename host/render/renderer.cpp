@@ -9,6 +9,7 @@
 #include <cstring>
 #include <stdexcept>
 
+#include "scene/features.h"
 #include "scene/media.h"
 
 namespace quasar {
@@ -47,6 +48,27 @@ PtKernel resolve_pt_kernel(PtKernel k) {
   return kDefaultPtKernel;
 }
 
+uint32_t resolve_features_always(const std::string& list) {
+  std::string from = "--features-always";
+  std::string v = list;
+  if (v.empty()) {
+    const char* env = std::getenv("QUASAR_FEATURES_ALWAYS");
+    if (!env || !*env) return 0;
+    v = env;
+    from = "QUASAR_FEATURES_ALWAYS";
+  }
+  uint32_t mask = 0;
+  try {
+    mask = parse_feature_names(v);
+  } catch (const std::invalid_argument& e) {
+    throw std::runtime_error(from + "=" + v + ": " + e.what());
+  }
+  if (mask & FEAT_SENSORS)
+    throw std::runtime_error(from + "=" + v + ": 'sensors' changes the photon records and their buffers; only scenes "
+                             "with sensor meshes compile it");
+  return mask;
+}
+
 Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
     : scene_(scene),
       camera_(scene.camera),
@@ -57,9 +79,15 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
   camera_.height = film_.height;
   bvh_ = choose_bvh(opt_.bvh.empty() ? "auto" : opt_.bvh, cl.info());
   dev_ = std::make_unique<DeviceScene>(scene, cl, bvh_.width);
-  uint32_t feats = dev_->features;
+  // The scene's features, and those the user compiles into every program
+  // (--features-always: scenes that differ only in them share binaries).
+  uint32_t feats = dev_->features | resolve_features_always(opt_.features_always);
+  aov_features_ = feats;
   // The standard method ignores the quasi-specular split: its code is not compiled.
   if (opt_.method != Method::QuasiSpecular) feats &= ~FEAT_QS;
+  // The path tracer's kernels read fewer bits (FEAT_PATH_TRACER_BITS): a scene
+  // whose glass becomes a mirror keeps its path-tracing program.
+  if (!uses_photons(opt_.method)) feats &= FEAT_PATH_TRACER_BITS;
   std::string options = program_options(feats, opt_.fast_math, bvh_.width);
   BuildReport rep;
   if (uses_photons(opt_.method)) {
@@ -232,7 +260,7 @@ void Renderer::camera_pass(long long pass, PassStats& st) {
 }
 
 std::vector<float> Renderer::first_hits() {
-  cl::Program prog = cl_.build("aov.cl", program_options(dev_->features, false, dev_->bvh_width));
+  cl::Program prog = cl_.build("aov.cl", program_options(aov_features_, false, dev_->bvh_width));
   cl::Kernel k(prog, "first_hit");
   const int pixels = film_.width * film_.height;
   std::vector<float> out((size_t)pixels * 7);

@@ -84,6 +84,7 @@ class Renderer {
   RenderOptions opt_;
   BvhChoice bvh_;  // the tree dev_ holds and the programs traverse
   std::unique_ptr<DeviceScene> dev_;
+  uint32_t aov_features_ = 0;  // the scene's features and --features-always (first_hits)
   Film film_;
   cl::Program camera_prog_;
   cl::Kernel camera_kernel_;

@@ -1,6 +1,8 @@
 // features.cpp: the feature mask of a scene (kernels/shared/features.h).
 #include "scene/features.h"
 
+#include <stdexcept>
+
 namespace quasar {
 
 uint32_t scene_features(const std::vector<Material>& materials, const std::vector<Light>& lights) {
@@ -24,17 +26,23 @@ uint32_t scene_features(const std::vector<Material>& materials, const std::vecto
   return f;
 }
 
+namespace {
+
+struct FeatureName {
+  uint32_t bit;
+  const char* name;
+};
+const FeatureName kNames[] = {
+    {FEAT_CHECKER, "checker"},       {FEAT_TEXTURE_IMAGE, "texture"},         {FEAT_LOBE, "lobe"},
+    {FEAT_MIRROR, "mirror"},         {FEAT_DIELECTRIC, "dielectric"},         {FEAT_POINT_LIGHT, "point"},
+    {FEAT_DIRECTIONAL_LIGHT, "directional"}, {FEAT_QS, "qs"},                 {FEAT_MEDIA, "media"},
+    {FEAT_SENSORS, "sensors"},       {FEAT_MICROFACET, "microfacet"},         {FEAT_SPOT_LIGHT, "spot"},
+    {FEAT_ENVIRONMENT_LIGHT, "environment"}, {FEAT_ANALYTIC, "analytic"},
+};
+
+}  // namespace
+
 std::string feature_names(uint32_t mask) {
-  static const struct { uint32_t bit; const char* name; } kNames[] = {
-      {FEAT_CHECKER, "checker"},          {FEAT_TEXTURE_IMAGE, "texture"},
-      {FEAT_LOBE, "lobe"},                {FEAT_MIRROR, "mirror"},
-      {FEAT_DIELECTRIC, "dielectric"},    {FEAT_POINT_LIGHT, "point"},
-      {FEAT_DIRECTIONAL_LIGHT, "directional"}, {FEAT_QS, "qs"},
-      {FEAT_MEDIA, "media"},              {FEAT_SENSORS, "sensors"},
-      {FEAT_MICROFACET, "microfacet"},
-      {FEAT_SPOT_LIGHT, "spot"},          {FEAT_ENVIRONMENT_LIGHT, "environment"},
-      {FEAT_ANALYTIC, "analytic"},
-  };
   std::string s;
   for (const auto& n : kNames) {
     if (mask & n.bit) {
@@ -43,6 +51,30 @@ std::string feature_names(uint32_t mask) {
     }
   }
   return s.empty() ? "none" : s;
+}
+
+uint32_t parse_feature_names(const std::string& list) {
+  uint32_t mask = 0;
+  size_t at = 0;
+  while (at <= list.size()) {
+    size_t end = list.find_first_of("|,", at);
+    if (end == std::string::npos) end = list.size();
+    const std::string word = list.substr(at, end - at);
+    at = end + 1;
+    if (word.empty() || word == "none") continue;
+    bool known = false;
+    for (const FeatureName& n : kNames)
+      if (word == n.name) {
+        mask |= n.bit;
+        known = true;
+      }
+    if (!known) {
+      std::string all;
+      for (const FeatureName& n : kNames) all += std::string(all.empty() ? "" : ", ") + n.name;
+      throw std::invalid_argument("unknown feature '" + word + "' (known: " + all + ")");
+    }
+  }
+  return mask;
 }
 
 }  // namespace quasar

@@ -21,6 +21,11 @@ uint32_t scene_features(const std::vector<Material>& materials, const std::vecto
 // "checker|lobe|qs" (or "none"), for logs and cache-key descriptions.
 std::string feature_names(uint32_t mask);
 
+// The inverse of feature_names: "checker|lobe" ('|' or ',' between names,
+// "none" or "" for 0). Throws std::invalid_argument naming an unknown name
+// and listing the known ones.
+uint32_t parse_feature_names(const std::string& list);
+
 }  // namespace quasar
 
 #endif
