@@ -42,7 +42,7 @@ elif [ ! -x build/quasar-mpi ]; then
 fi
 # A fresh build has no CTest cost data, and ctest would start the tests in
 # file order: the longest, started last, would run alone. tests/data/ctest_cost.txt
-# holds the seconds of a cold run (2026-12-23), so the long tests start first.
+# holds the costs ctest recorded in a fresh clone (2026-12-23, bcbc7f6), so the long tests start first.
 mkdir -p build/Testing/Temporary
 [ -e build/Testing/Temporary/CTestCostData.txt ] || cp tests/data/ctest_cost.txt build/Testing/Temporary/CTestCostData.txt
 cd build
