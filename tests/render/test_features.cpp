@@ -94,12 +94,20 @@ TEST(Features, PathTracerProgramIsSharedAcrossMaterialKinds) {
 // with QUASAR_FEATURES_ALWAYS set, scripts/test.sh; this is what makes its
 // images those a user's specialised programs give).
 TEST(Features, AlwaysCompiledFeaturesKeepTheImage) {
-  const char* always = "checker|texture|lobe|mirror|dielectric|point|directional|spot|environment";
   struct Case {
     const char* scene;
     Method method;
+    const char* always;
   };
-  for (const Case& c : {Case{"cornell_qs.json", Method::QuasiSpecular}, Case{"glass_sphere.json", Method::PathTrace}}) {
+  // The photon methods with the cheap bits and the environment; the path
+  // tracer with every bit a list may hold (all but sensors): media, microfacet
+  // and analytic code with no medium, microfacet or exact shape in the scene.
+  const Case cases[] = {
+      {"cornell_qs.json", Method::QuasiSpecular, "checker|texture|lobe|mirror|dielectric|point|directional|spot|environment"},
+      {"glass_sphere.json", Method::PathTrace,
+       "checker|texture|lobe|mirror|dielectric|point|directional|qs|media|microfacet|spot|environment|analytic"}};
+  for (const Case& c : cases) {
+    const char* always = c.always;
     Scene scene = load_scene(scene_path(c.scene));
     ASSERT_NE(scene.features | parse_feature_names(always), scene.features) << c.scene;
     std::vector<double> img[2];
