@@ -44,7 +44,7 @@
 /* A QF_ macro of a bit outside QUASAR_PROGRAM_BITS expands to a call of an
  * undefined function-like macro: `#if QF_MIRROR` in such a program is a
  * preprocessor error, `if (QF_MIRROR)` an undeclared function, so a program
- * can never read a bit the host masked off (Features.AProgramCannotReadABitOutsideItsOwn). */
+ * can never read a bit the host masked off (ProgramBits.AProgramCannotReadABitOutsideItsOwn). */
 #if (QUASAR_PROGRAM_BITS) & FEAT_CHECKER
 #define QF_CHECKER ((QUASAR_FEATURES & FEAT_CHECKER) != 0)
 #else
