@@ -327,6 +327,12 @@ TEST(QuasiSpecular, ModifiedCornellBoxMatchesPathTracer) {
   for (Variant v : {Variant::Main, Variant::Alt}) {
     RenderOptions o = photon_options(Method::QuasiSpecular, 0, 100000);
     o.variant = v;
+    // 16 camera samples a pixel a pass, not 4: the estimate's direct layer
+    // (camera paths that reach the ceiling patch over the lamp through glossy
+    // chains) is heavy-tailed. At 4, six seeds gave image means of 0.937-1.026
+    // of the path tracer's (whose four seeds agree to 0.23 %), at 16 0.989-1.014,
+    // for 1.8 s a render (docs/performance.md, "The spherical rectangle's 1.031").
+    o.spp_per_pass = 16;
     PassSet s = render_passes(scene, o, 16, 32, 32, kReflected);
     std::string what = std::string("cornell_qs qs ") + (v == Variant::Main ? "main" : "alt") + " bdd 0";
     expect_matches_reference(s, ref, what.c_str());
