@@ -232,7 +232,8 @@ typedef struct {
   float power;  /* total emitted power (luminance-weighted), for selection */
   float pos[3];
   float area;
-  float select_cdf; /* cumulative selection probability, last light = 1 */
+  float select_cdf; /* cumulative selection probability, last light = 1; no kernel reads it since
+                      * light_select took the alias table (alias_q, alias): drop it with the next layout change */
   float select_pdf;
   float cos_cutoff;     /* spot: cosine of the cutoff angle */
   float cutoff;         /* spot: cutoff angle (radians) */

@@ -119,7 +119,7 @@ TEST(SceneFiles, CornellBox) {
   ASSERT_EQ(s.lights.size(), 1u);
   const Light& l = s.lights[0];
   EXPECT_EQ(l.kind, LIGHT_AREA);
-  EXPECT_EQ(l.flags, LIGHT_QUAD);  // one rectangle: sampled as one spherical rectangle
+  EXPECT_EQ(l.flags, LIGHT_QUAD);  // one rectangle (one spherical rectangle where LIGHT_SPH_RECT is on)
   EXPECT_EQ(l.tri_count, 2);
   EXPECT_NEAR(l.area, 0.130f * 0.105f, 1e-7f);
   const double lum = 0.2126 * 17 + 0.7152 * 12 + 0.0722 * 4;
