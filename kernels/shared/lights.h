@@ -46,13 +46,13 @@
 #define LIGHT_AREA_BELOW_SR 0.3f
 #endif
 /* 1: a LIGHT_QUAD light is one spherical rectangle; 0: two spherical triangles.
- * Off: with the rectangle, QuasiSpecular.ModifiedCornellBoxMatchesPathTracer
- * reads a mean ratio of 1.031 against the path tracer (bound 0.02) and
- * RoughDielectricRender.FloorLitThroughFrostedSlabAndPane qs BDD 2 max|z| 4.39
- * (bound 4.32), with the area rule fixed; both pass with it off
- * (docs/performance.md, h11). Not understood yet. */
+ * On since 2026-12-24: on cornell_qs (qs BDD 0, the test's settings, eight
+ * seeds) the image mean with the rectangle is 0.998x that with triangles
+ * (z -0.39; direct layer 0.997x, z -0.38) and the pixels' variance 0.28x:
+ * 0.26x on the eight pixels over the lamp (9/10 of it), 0.51x on the rest
+ * (docs/performance.md, "The spherical rectangle on"). */
 #ifndef LIGHT_SPH_RECT
-#define LIGHT_SPH_RECT 0
+#define LIGHT_SPH_RECT 1
 #endif
 #define LIGHT_DIR_DISC_DISTANCE 2.0f
 #define LIGHT_DIR_SHADOW_LENGTH 4.0f

@@ -88,13 +88,13 @@ inline RenderOptions material_photon_options(Method m, int bdd, uint32_t seed) {
   return o;
 }
 
-// 16 passes of `opt` at 64 x 64, reflected light, against `ref` by 8 x 8
+// `passes` passes of `opt` at 64 x 64, reflected light, against `ref` by 8 x 8
 // blocks: max |z| within the bound, relMSE within 1.5 times the noise's plus
 // 3e-4, the image mean within 2 % (as test_photon_methods.cpp's
 // expect_matches_reference).
 inline void expect_material_render_matches(const Scene& scene, const RenderOptions& opt, const PassSet& ref,
-                                           const std::string& what) {
-  const PassSet got = render_passes(scene, opt, 16, 64, 64, kReflected);
+                                           const std::string& what, int passes = 16) {
+  const PassSet got = render_passes(scene, opt, passes, 64, 64, kReflected);
   expect_finite(got);
   BlockComparison c = compare_blocks(got, ref, 8);
   std::printf("%-40s relMSE %.2e (noise %.2e)  max|z| %.2f over %d blocks  mean ratio %.4f\n  largest:%s\n",

@@ -79,6 +79,12 @@ TEST(RoughDielectricRender, PolishedFsAndFrostedFdGlassInQuasiSpecular) {
 // photon_integrator.h: this seed read max|z| 4.29 against the bound 4.32 (64
 // blocks; qs bdd 2: 2.80), a pass by chance that another CPU's rounding could
 // turn into a failure, so it is measured (docs/method-notes.md) and not kept.
+// 64 passes of the photon methods, not 16: at 16 the block z-scores (each
+// block's variance from 16 passes) had tails far heavier than the bound's
+// normal ones: over five seed pairs, 2 of 20 comparisons failed (5.50 with
+// the quad lamp as two spherical triangles, 4.39 as one spherical rectangle);
+// at 64, three seed pairs with each sampler: max|z| 2.23-3.48, relMSE at most
+// 5.4e-4 (docs/performance.md, "The spherical rectangle on").
 TEST(RoughDielectricRender, FloorLitThroughFrostedSlabAndPane) {
   for (double alpha : {0.5}) {
     Scene scene = slab_and_pane(alpha);
@@ -86,9 +92,9 @@ TEST(RoughDielectricRender, FloorLitThroughFrostedSlabAndPane) {
     const PassSet ref = material_reference(scene, 1101);
     const std::string a = " alpha " + std::to_string(alpha).substr(0, 4);
     expect_material_render_matches(scene, material_photon_options(Method::Standard, 1, 79), ref,
-                                   "frosted slab and pane standard bdd 1" + a);
+                                   "frosted slab and pane standard bdd 1" + a, 64);
     expect_material_render_matches(scene, material_photon_options(Method::QuasiSpecular, 2, 79), ref,
-                                   "frosted slab and pane qs bdd 2" + a);
+                                   "frosted slab and pane qs bdd 2" + a, 64);
   }
 }
 
