@@ -24,7 +24,10 @@
 // differs; the orders are compared likewise). The machine may be shared:
 // compare ratios of one run.
 //
-// Usage: bench_photons [--sizes 1e6,1e7] [--reps 5] [--threads N]
+// Usage: bench_photons [--sizes 1e6,1e7] [--reps 5] [--threads N] [--only reused]
+//   --only reused   times the reused build alone (no reference, no order:
+//                   for perf record and for A/B of the build itself); the
+//                   trees are then compared with the reference's once.
 #include <tbb/global_control.h>
 #include <tbb/info.h>
 
@@ -127,6 +130,7 @@ void print_row(long long n, const char* what, const Times& t) {
 int main(int argc, char** argv) {
   std::vector<long long> sizes = {1000000, 10000000};
   int reps = 5, threads = 0;
+  bool only_reused = false;
   for (int i = 1; i < argc; ++i) {
     std::string a = argv[i];
     auto next = [&]() -> std::string {
@@ -139,8 +143,14 @@ int main(int argc, char** argv) {
     if (a == "--sizes") sizes = parse_sizes(next());
     else if (a == "--reps") reps = std::max(1, std::atoi(next().c_str()));
     else if (a == "--threads") threads = std::atoi(next().c_str());
-    else {
-      std::fprintf(stderr, "usage: bench_photons [--sizes 1e6,1e7] [--reps 5] [--threads N]\n");
+    else if (a == "--only") {
+      if (next() != "reused") {
+        std::fprintf(stderr, "--only takes 'reused'\n");
+        return 2;
+      }
+      only_reused = true;
+    } else {
+      std::fprintf(stderr, "usage: bench_photons [--sizes 1e6,1e7] [--reps 5] [--threads N] [--only reused]\n");
       return 2;
     }
   }
@@ -154,6 +164,21 @@ int main(int argc, char** argv) {
     Times ref, fresh, reused;
     KdTreeBuilder builder;
     std::vector<Photon> want, tree;
+    if (only_reused) {
+      for (int r = 0; r < reps; ++r) {
+        const double w0 = wall_s(), c0 = cpu_s();
+        builder.build(input, tree);
+        reused.add(wall_s() - w0, cpu_s() - c0);
+      }
+      want = input;
+      build_photon_kdtree_reference(want);
+      same = same && std::memcmp(tree.data(), want.data(), tree.size() * sizeof(Photon)) == 0;
+      print_row(n, "reused", reused);
+      std::printf("%10lld  scratch kept %.1f MiB (%lld bytes per photon)\n", n, builder.scratch_bytes() / 1048576.0,
+                  KdTreeBuilder::bytes_per_photon());
+      std::fflush(stdout);
+      continue;
+    }
     for (int r = 0; r < reps; ++r) {
       std::vector<Photon> ph = input;
       double w0 = wall_s(), c0 = cpu_s();
