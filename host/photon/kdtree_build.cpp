@@ -139,20 +139,54 @@ struct SelectBuild {
   uint8_t* node_axis;     // out: its split axis
 };
 
-// keys[0, n) become the subtree rooted at `node`, in place: the median on
-// the widest axis of a scan of each subtree's bounds, found by nth_element.
-// For subtrees that lie in the cache.
+// A key's place in the order on one axis as one unsigned integer: the
+// coordinate's bits made monotone (-0 first becomes +0, so the two are equal
+// coordinates) above the index, so that u < v exactly when key_less.
+uint64_t order_key(const Key& k, int axis) {
+  const float x = k.p[axis] + 0.0f;  // -0 + 0 is +0
+  uint32_t u;
+  std::memcpy(&u, &x, sizeof u);
+  u ^= (uint32_t)((int32_t)u >> 31) | 0x80000000u;
+  return (uint64_t)u << 32 | k.idx;
+}
+
+// keys[0, n) sorted on `axis` for n <= kRankSort, by counting each key's
+// rank (n * n comparisons of order_key, no branch).
+constexpr long long kRankSort = 32;
+static_assert(kSmallSubtree <= kRankSort, "small_subtree sorts by rank_sort");
+void rank_sort(Key* keys, long long n, int axis) {
+  uint64_t o[kRankSort];
+  Key copy[kRankSort];
+  for (long long i = 0; i < n; ++i) {
+    o[i] = order_key(keys[i], axis);
+    copy[i] = keys[i];
+  }
+  for (long long i = 0; i < n; ++i) {
+    long long rank = 0;
+    for (long long j = 0; j < n; ++j) rank += o[j] < o[i];
+    keys[rank] = copy[i];
+  }
+}
+
+// keys[0, n) become the subtree rooted at `node`, in place, for n <=
+// kSmallSubtree: each node sorts its keys on its widest axis by counting
+// each key's rank (n * n comparisons of order_key, no branch), so its
+// median is keys[m] and its children's keys are the two sides.
 void small_subtree(const SelectBuild& b, Key* keys, long long n, long long node) {
-  while (n > 0) {
+  while (n > 1) {
     const int axis = widest_axis(bounds(keys, n));
     const long long m = kdtree_left_size(n);
-    std::nth_element(keys, keys + m, keys + n, [axis](const Key& x, const Key& y) { return key_less(x, y, axis); });
+    rank_sort(keys, n, axis);
     b.node_photon[node] = keys[m].idx;
     b.node_axis[node] = (uint8_t)axis;
     small_subtree(b, keys, m, 2 * node + 1);
     keys += m + 1;
     n -= m + 1;
     node = 2 * node + 2;
+  }
+  if (n == 1) {  // a leaf: its box is a point, whose widest axis is the lowest
+    b.node_photon[node] = keys[0].idx;
+    b.node_axis[node] = 0;
   }
 }
 
@@ -217,16 +251,22 @@ void split_node(const Key* src, Key* dst, long long n, long long m, int axis, co
   std::vector<Box> many_box(blocks > 1 ? (size_t)(2 * blocks) : 0);
   Box* box = blocks > 1 ? many_box.data() : local_box;
   each_block([&](long long k) {
-    long long o[3] = {start[3 * k], start[3 * k + 1], start[3 * k + 2]};
+    // The three cursors stay in registers: the destination is selected by
+    // masks (an indexed array of cursors would pass each increment through
+    // a store and a load, a chain of store forwardings a key).
+    long long o0 = start[3 * k], o1 = start[3 * k + 1], o2 = start[3 * k + 2];
     VBox lo_box, hi_box;
     for (long long i = k * block, e = std::min(n, i + block); i < e; ++i) {
       const Key x = src[i];
       const int j = bins(x.p[axis]);
-      const int s = (j >= mid_bin) + (j > mid_bin);
-      dst[o[s]++] = x;
+      const long long is0 = j < mid_bin, is2 = j > mid_bin, is1 = 1 - is0 - is2;
+      dst[(o0 & -is0) | (o1 & -is1) | (o2 & -is2)] = x;
+      o0 += is0;
+      o1 += is1;
+      o2 += is2;
       const V4 v = as_v4(x);
-      lo_box.grow(v, M4{} - (s == 0));
-      hi_box.grow(v, M4{} - (s == 2));
+      lo_box.grow(v, M4{} - (int)is0);
+      hi_box.grow(v, M4{} - (int)is2);
     }
     box[2 * k] = lo_box.box();
     box[2 * k + 1] = hi_box.box();
@@ -239,7 +279,8 @@ void split_node(const Key* src, Key* dst, long long n, long long m, int axis, co
   }
   Key* mid = dst + lo_n;
   const long long r = m - lo_n;
-  std::nth_element(mid, mid + r, mid + mid_n, [axis](const Key& x, const Key& y) { return key_less(x, y, axis); });
+  if (mid_n <= kRankSort) rank_sort(mid, mid_n, axis);
+  else std::nth_element(mid, mid + r, mid + mid_n, [axis](const Key& x, const Key& y) { return key_less(x, y, axis); });
   left.grow(bounds(mid, r));
   right.grow(bounds(mid + r + 1, mid_n - r - 1));
 }

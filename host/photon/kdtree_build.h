@@ -28,11 +28,12 @@ namespace quasar {
 // subtree's coordinates in equal bins of its bounds finds the bin that holds
 // the median, one pass moves the photons of lower bins, of that bin and of
 // higher bins to three ranges (keeping the bounds of the lower and upper
-// ones for the children), and nth_element places the median within its bin's
-// few photons. 16-byte keys in two arrays, two reads and one write of each
+// ones for the children), and the median is placed within its bin's few
+// photons. 16-byte keys in two arrays, two reads and one write of each
 // key per level; large nodes count and move in parallel blocks, large
-// subtrees are built in parallel with TBB, and subtrees of at most 256
-// photons by nth_element alone. The output is the same for any thread count
+// subtrees are built in parallel with TBB; subtrees of at most 8 photons,
+// and a median's bin of at most 32, are sorted by counting ranks (no
+// branch, no nth_element). The output is the same for any thread count
 // because the tree is a function of the set of photons of each subtree.
 void build_photon_kdtree(std::vector<Photon>& photons);
 
