@@ -85,9 +85,9 @@ WF_RECORD(PtShadow)
       __global uint *h_b, __global uint *sh_b, __global int *k_b, __global int *hit_b,         \
       __global int *flags, int cap
 
-/* The next camera sample of pixel pix (the megakernel's loop body start). */
-QFN void wf_start_sample(const SceneView* s, Rng* rng, PathState* w, PtEstimate* e, int pix) {
-  vec3 d = pt_camera_dir(s->p, pix, rng);
+/* Camera sample k of pixel pix (the megakernel's loop body start). */
+QFN void wf_start_sample(const SceneView* s, Rng* rng, PathState* w, PtEstimate* e, int pix, int k) {
+  vec3 d = pt_camera_dir(s->p, pix, k, rng);
   *w = walk_pt_start(s, V3(s->p->cam_pos), d);
   *e = pt_estimate_start(V3(s->p->cam_pos));
 }
@@ -111,7 +111,7 @@ __kernel void wf_generate(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global int* queue) {
   Rng rng = rng_make((uint)params->seed, (uint)params->pass, (uint)pix, RNG_DOMAIN_CAMERA);
   PathState w;
   PtEstimate e;
-  wf_start_sample(&s, &rng, &w, &e, pix);
+  wf_start_sample(&s, &rng, &w, &e, pix, 0);
   wf_store_Rng(rng_b, cap, i, rng);
   wf_store_PathState(w_b, cap, i, w);
   wf_store_PtEstimate(e_b, cap, i, e);
@@ -187,7 +187,7 @@ __kernel void wf_finish(SCENE_VIEW_ARGS, WF_STATE_ARGS, __global const int* queu
   if (k < params->spp) {
     Rng rng = wf_load_Rng(rng_b, cap, id);
     PathState w;
-    wf_start_sample(&s, &rng, &w, &e, params->tile_offset + id);
+    wf_start_sample(&s, &rng, &w, &e, params->tile_offset + id, k);
     wf_store_Rng(rng_b, cap, id, rng);
     wf_store_PathState(w_b, cap, id, w);
     wf_store_PtEstimate(e_b, cap, id, e);

@@ -50,7 +50,8 @@ typedef struct {
  * *rays. Returns 0 if it carries nothing (then no shadow ray is needed). */
 QFN int nee_direct_sample(const SceneView* s, const SurfaceHit* sh, const Bsdf* b, Frame f, vec3 wo_l, int parts,
                           int mis_parts, int med, Rng* rng, int* rays, NeeSample* n) {
-  float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
+  float u0 = rng_u01(rng), u1, u2;
+  rng_2d(rng, &u1, &u2);
   LightSample ls;
   if (!light_sample(s, sh->p, u0, u1, u2, &ls)) return 0;
   vec3 wi_l = frame_to_local(f, ls.wi);
@@ -117,7 +118,8 @@ QFN vec3 nee_direct_parts(const SceneView* s, const SurfaceHit* sh, const Bsdf* 
  * along unit direction d: p_g(d . wi) Li Tr / pdf, with the MIS weight
  * against phase-function sampling when use_mis. */
 QFN vec3 nee_volume(const SceneView* s, vec3 x, vec3 d, int med, int use_mis, Rng* rng) {
-  float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
+  float u0 = rng_u01(rng), u1, u2;
+  rng_2d(rng, &u1, &u2);
   LightSample ls;
   if (!light_sample(s, x, u0, u1, u2, &ls)) return v3s(0.0f);
   float g = s->media[med].g;
@@ -337,11 +339,12 @@ QFN void pt_pixel_add(PtPixel* q, const PtEstimate* e) {
   }
 }
 
-/* The camera ray of a pixel sample: two jitter numbers, in two statements
- * (the order of a call's arguments is unspecified). */
-QFN vec3 pt_camera_dir(QC const RenderParams* p, int pix, Rng* rng) {
-  float jx = rng_u01(rng);
-  float jy = rng_u01(rng);
+/* The camera ray of sample k of pixel pix in this pass: its numbers from
+ * here on by QMC (rng.h), the first pair the position in the pixel. */
+QFN vec3 pt_camera_dir(QC const RenderParams* p, int pix, int k, Rng* rng) {
+  rng_qmc_start(rng, (uint)k, rng_qmc_seed((uint)p->seed, (uint)p->pass, (uint)pix));
+  float jx, jy;
+  rng_2d(rng, &jx, &jy);
   return camera_ray_dir(p, pix % p->width, pix / p->width, jx, jy);
 }
 

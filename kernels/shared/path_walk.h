@@ -204,7 +204,8 @@ QFN int walk_after_hit(const SceneView* s, PathState* w, PathVertex* v, int hit,
 #if QF_MEDIA
   if (w->med >= 0) {
     QG const Medium* m = &s->media[w->med];
-    float uc = rng_u01(rng), ut = rng_u01(rng);
+    float uc, ut;
+    rng_2d(rng, &uc, &ut);
     v->ff = medium_sample_flight(m, hit ? h.t : Q_BIG, uc, ut);
     if (!v->ff.scattered) {
       w->T = vmul(w->T, v->ff.weight);
@@ -276,7 +277,8 @@ QFN int walk_roulette(PathState* w, Rng* rng) {
  * path_depth.h), the new ray, then the throughput roulette if the path is
  * under it. Returns 0 if the path ends here. */
 QFN int walk_scatter(const SceneView* s, PathState* w, PathVertex* v, Rng* rng) {
-  float u0 = rng_u01(rng), u1 = rng_u01(rng), u2 = rng_u01(rng);
+  float u0 = rng_u01(rng), u1, u2;
+  rng_2d(rng, &u1, &u2);
   if (v->at == VERTEX_VOLUME) {
     float q = w->rr ? 1.0f : qmin(1.0f, vmaxc(v->ff.weight));
     if (!(u0 < q)) return 0;

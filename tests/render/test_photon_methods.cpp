@@ -270,7 +270,13 @@ static Scene caustic_scene() {
 // (docs/performance.md, "Throughput roulette on").
 TEST(StandardMethod, LayersMatchPathTracerSplit) {
   Scene scene = caustic_scene();
-  const int w = 32, passes = 64, block = 4;
+  // 128 passes, not 64: at 64 the relMSE bound of the heavy-tailed E0 and Ed
+  // layers failed at 1 of 4 seeds with independent camera samples (seed 11:
+  // E0 bdd 1 relMSE 0.406 against noise 0.204) and at 2 of 4 with the path
+  // tracer's QMC samples (the default seed: 0.361 against 0.218); at 128 all
+  // eight pass, largest relMSE / noise 1.52 (docs/performance.md,
+  // "Quasi-Monte Carlo camera samples").
+  const int w = 32, passes = 128, block = 4;
   for (int bdd : {0, 1}) {
     RenderOptions pt;
     pt.method = Method::PathTrace;
