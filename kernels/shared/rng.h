@@ -63,7 +63,7 @@ QFN Rng rng_make(uint seed, uint pass, uint index, uint domain) {
   return r;
 }
 
-/* 32-bit integer hash (a finaliser of 2^-32 bias; for scramble seeds only). */
+/* A 32-bit integer hash (a multiply-xorshift finaliser; for scramble seeds only). */
 QFN uint rng_hash(uint x) {
   x ^= x >> 16;
   x *= 0x7feb352du;
