@@ -13,18 +13,14 @@ __kernel void camera_trace(SCENE_VIEW_ARGS, __global float* out, __global int* b
   if (i >= params->tile_count) return;
   SceneView s = SCENE_VIEW_FROM_ARGS();
   int pix = params->tile_offset + i;
-  int px = pix % params->width, py = pix / params->width;
-  Rng rng = rng_make((uint)params->seed, (uint)params->pass, (uint)pix, RNG_DOMAIN_CAMERA);
+  Rng rng = rng_make((uint)params->seed, (uint)params->pass, (uint)pix, RNG_DOMAIN_PHOTON_CAMERA);
   Layers sum;
   for (int l = 0; l < LAYER_COUNT; ++l) sum.v[l] = v3s(0.0f);
   int nbad = 0, nsafety = 0;
   for (int k = 0; k < params->spp; ++k) {
     Layers one;
     for (int l = 0; l < LAYER_COUNT; ++l) one.v[l] = v3s(0.0f);
-    /* Two statements: the order of a call's arguments is unspecified. */
-    float jx = rng_u01(&rng);
-    float jy = rng_u01(&rng);
-    vec3 d = camera_ray_dir(params, px, py, jx, jy);
+    vec3 d = camera_sample_dir(params, pix, k, RNG_DOMAIN_PHOTON_CAMERA, &rng);
     nsafety += photon_camera_sample(&s, photons, V3(params->cam_pos), d, &rng, &one);
     int ok = 1;
     for (int l = 1; l < LAYER_COUNT; ++l) ok = ok && visfinite(one.v[l]);

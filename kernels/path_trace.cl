@@ -16,7 +16,7 @@ __kernel void path_trace(SCENE_VIEW_ARGS, __global float* out, __global int* bad
   Rng rng = rng_make((uint)params->seed, (uint)params->pass, (uint)pix, RNG_DOMAIN_CAMERA);
   PtPixel q = pt_pixel_start();
   for (int k = 0; k < params->spp; ++k) {
-    vec3 d = pt_camera_dir(params, pix, k, &rng);
+    vec3 d = camera_sample_dir(params, pix, k, RNG_DOMAIN_CAMERA, &rng);
     PtEstimate e = path_trace_sample(&s, V3(params->cam_pos), d, &rng, &q.rays);
     pt_pixel_add(&q, &e);
   }

@@ -87,7 +87,7 @@ WF_RECORD(PtShadow)
 
 /* Camera sample k of pixel pix (the megakernel's loop body start). */
 QFN void wf_start_sample(const SceneView* s, Rng* rng, PathState* w, PtEstimate* e, int pix, int k) {
-  vec3 d = pt_camera_dir(s->p, pix, k, rng);
+  vec3 d = camera_sample_dir(s->p, pix, k, RNG_DOMAIN_CAMERA, rng);
   *w = walk_pt_start(s, V3(s->p->cam_pos), d);
   *e = pt_estimate_start(V3(s->p->cam_pos));
 }

@@ -77,7 +77,7 @@ CheckResult check_rng(const DeviceInfo& dev, const CheckOptions&) {
       cl.queue().enqueueReadBuffer(bf, CL_TRUE, 0, df.size() * 4, df.data());
       for (int i = 0; i < items; ++i) {
         Rng rng = rng_make(seed, pass, (uint32_t)i, RNG_DOMAIN_TEST);
-        if (i & 1) rng_qmc_start(&rng, (uint32_t)(i >> 1) & 15u, rng_qmc_seed(seed, pass, (uint32_t)i));
+        if (i & 1) rng_qmc_start(&rng, (uint32_t)(i >> 1) & 15u, rng_qmc_seed(seed, pass, (uint32_t)i, RNG_DOMAIN_TEST));
         for (int j = 0; j < per; ++j) {
           size_t at = (size_t)i * per + j;
           uint32_t hu = rng_u32(&rng);

@@ -1,5 +1,6 @@
 #include "render/render_job.h"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -22,6 +23,27 @@
 
 namespace quasar {
 
+// The camera samples of a pass where neither --spp-per-pass nor the scene's
+// "render" block gives them. The path tracer's samples of a pass are
+// quasi-Monte Carlo (kernels/shared/rng.h), which pays from several a pass
+// (docs/performance.md: relMSE at equal time 0.73x at 4, 0.68x at 16 on
+// cornell_box): up to 16, fewer where a pass would exceed kPassSamples
+// samples (a pass of a large image stays seconds long here, for progress,
+// --time and an interrupt); with --spp, at most an eighth of it (the error
+// budget's noise estimate needs passes: the scene default of 16 spp renders
+// 8 passes of 2) and a divisor of it, so that the render takes exactly the
+// samples asked for. The photon methods take one.
+int default_spp_per_pass(const RenderOptions& o, long long pixels) {
+  if (o.method != Method::PathTrace) return 1;
+  constexpr long long kPassSamples = 1LL << 22;
+  int n = (int)std::clamp<long long>(kPassSamples / std::max(pixels, 1LL), 1, 16);
+  if (o.spp > 0) {
+    n = std::max(1, std::min(n, o.spp / 8));
+    while (o.spp % n != 0) --n;
+  }
+  return n;
+}
+
 // The options with the scene's "render" block applied where the command
 // line left a value unset (the loader refuses unknown keys).
 static RenderOptions resolve_options(const RenderOptions& opt, const Scene& scene) {
@@ -29,6 +51,10 @@ static RenderOptions resolve_options(const RenderOptions& opt, const Scene& scen
   if (o.max_depth < 0) o.max_depth = scene.render_defaults.value("max_depth", 0);
   if (o.spp <= 0 && o.time_s <= 0 && o.target_error <= 0) o.spp = scene.render_defaults.value("spp", 16);
   if (o.bvh.empty()) o.bvh = scene.render_defaults.value("bvh", std::string("auto"));
+  if (o.spp_per_pass <= 0) {
+    const int w = o.width > 0 ? o.width : scene.camera.width, h = o.height > 0 ? o.height : scene.camera.height;
+    o.spp_per_pass = scene.render_defaults.value("spp_per_pass", default_spp_per_pass(o, (long long)w * h));
+  }
   return o;
 }
 

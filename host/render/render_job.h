@@ -26,6 +26,10 @@ struct JobResult {
 // writes the files and returns the whole job's film, the others their own.
 JobResult run_render_job(const RenderOptions& opt);
 
+// The camera samples per pixel of a pass when neither --spp-per-pass nor the
+// scene's render block gives them, for a film of `pixels` pixels.
+int default_spp_per_pass(const RenderOptions& opt, long long pixels);
+
 // Thrown on ranks other than 0 when another rank's error stopped the run
 // before its first pass: rank 0 reports the error; the others exit with
 // status 1 and say nothing.

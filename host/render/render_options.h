@@ -57,7 +57,7 @@ struct RenderOptions {
   int bdd = 0;                  // backward diffuse depth N (method.md eq. 5)
   int spp = 0;                  // total samples per pixel (0 = from --time or the scene's default)
   double time_s = 0.0;          // wall-clock budget (0 = use spp)
-  int spp_per_pass = 1;         // camera samples per pixel per pass
+  int spp_per_pass = 1;         // camera samples per pixel per pass (0: the default of resolve_options)
   long long photons = 200000;   // photons emitted per pass
   long long max_stored = 0;     // photon buffer capacity (0 = kPhotonsStoredPerEmitted x photons)
   uint32_t seed = 1;

@@ -550,8 +550,9 @@ Scene load_scene_from_string(const std::string& json_text, const std::string& vi
       r.fail("nested deeper than " + std::to_string(kMaxRenderDepth) + " levels");
     // Every key is applied by `quasar render` (a command-line option wins):
     // an unknown one is refused, never ignored.
-    r.allow_keys({"spp", "max_depth", "bvh"});
+    r.allow_keys({"spp", "spp_per_pass", "max_depth", "bvh"});
     if (r.has("spp")) r.at("spp").integer(1, 1 << 30);
+    if (r.has("spp_per_pass")) r.at("spp_per_pass").integer(1, 4096);
     if (r.has("max_depth")) r.at("max_depth").integer(0, PATH_SAFETY_EVENTS);
     std::string bvh;  // 4, 8 (numbers or strings) or "auto", kept as the string --bvh takes
     if (r.has("bvh")) {

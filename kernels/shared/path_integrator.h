@@ -339,15 +339,6 @@ QFN void pt_pixel_add(PtPixel* q, const PtEstimate* e) {
   }
 }
 
-/* The camera ray of sample k of pixel pix in this pass: its numbers from
- * here on by QMC (rng.h), the first pair the position in the pixel. */
-QFN vec3 pt_camera_dir(QC const RenderParams* p, int pix, int k, Rng* rng) {
-  rng_qmc_start(rng, (uint)k, rng_qmc_seed((uint)p->seed, (uint)p->pass, (uint)pix));
-  float jx, jy;
-  rng_2d(rng, &jx, &jy);
-  return camera_ray_dir(p, pix % p->width, pix / p->width, jx, jy);
-}
-
 QSTATIC_ASSERT(pt_pixel_write_layers, LAYER_COUNT == 8); /* pt_pixel_write names each layer */
 /* Writes the launch's mean of pixel i of the tile (params->spp samples):
  * LAYER_COUNT * 3 floats at out, the counts at bad[2 i], bad[2 i + 1] and rays_out[i]. */

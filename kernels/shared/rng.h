@@ -26,6 +26,9 @@
 #define RNG_DOMAIN_CAMERA 1u
 #define RNG_DOMAIN_PHOTON 2u
 #define RNG_DOMAIN_TEST 3u
+/* The photon methods' camera paths: apart from the path tracer's at the
+ * same seed, so that a comparison of the two is not of correlated noise. */
+#define RNG_DOMAIN_PHOTON_CAMERA 4u
 
 typedef struct {
   philox4x32_key_t key;
@@ -126,8 +129,13 @@ QFN uint rng_qmc_next(Rng* r) {
   return rng_reverse_bits(rng_laine_karras(rng_sobol_dim1_reversed(r->qmc_shuffled), rng_hash(pair_seed ^ 0x63d83595u)));
 }
 
-/* The scramble of a pixel's pass (seed, pass, pixel). */
-QFN uint rng_qmc_seed(uint seed, uint pass, uint pixel) { return rng_hash(seed ^ rng_hash(pass ^ rng_hash(pixel))); }
+/* The scramble of a pixel's pass (seed, pass, pixel) in a domain. The path
+ * tracer's (RNG_DOMAIN_CAMERA) is the hash of the first three alone, as it
+ * was before other domains drew QMC numbers. */
+QFN uint rng_qmc_seed(uint seed, uint pass, uint pixel, uint domain) {
+  uint h = rng_hash(seed ^ rng_hash(pass ^ rng_hash(pixel)));
+  return domain == RNG_DOMAIN_CAMERA ? h : rng_hash(h ^ domain);
+}
 
 /* Sample `index` of the pass begins: its first RNG_QMC_DIMS numbers by QMC. */
 QFN void rng_qmc_start(Rng* r, uint index, uint seed) {

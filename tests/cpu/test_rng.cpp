@@ -74,7 +74,7 @@ TEST(RngQmc, EachDimensionPairOfAPassIsANet) {
   for (int m : {2, 4, 6}) {
     const int n = 1 << m;
     for (uint32_t px = 0; px < 50; ++px) {
-      const uint32_t seed = rng_qmc_seed(3u, 1u, px);
+      const uint32_t seed = rng_qmc_seed(3u, 1u, px, RNG_DOMAIN_CAMERA);
       std::vector<std::vector<float>> s;
       for (int k = 0; k < n; ++k) s.push_back(qmc_draws(seed, (uint32_t)k, dims));
       for (int d = 0; d + 1 < dims; d += 2)
@@ -100,7 +100,7 @@ TEST(RngQmc, SamplesAreUniformOverScrambles) {
     std::vector<double> s((size_t)dims, 0.0), s2((size_t)dims, 0.0);
     double prod_pairs = 0, prod_pairs2 = 0;
     for (int i = 0; i < seeds; ++i) {
-      const std::vector<float> v = qmc_draws(rng_qmc_seed(11u, (uint32_t)i, 9u), k, dims);
+      const std::vector<float> v = qmc_draws(rng_qmc_seed(11u, (uint32_t)i, 9u, RNG_DOMAIN_CAMERA), k, dims);
       for (int d = 0; d < dims; ++d) {
         ASSERT_GE(v[d], 0.0f);
         ASSERT_LT(v[d], 1.0f);
@@ -129,7 +129,7 @@ TEST(RngQmc, APassEstimatesASmoothIntegralWithLessVariance) {
   const int reps = 20000, n = 16;
   double s = 0, s2 = 0;
   for (int i = 0; i < reps; ++i) {
-    const uint32_t seed = rng_qmc_seed(5u, (uint32_t)i, 2u);
+    const uint32_t seed = rng_qmc_seed(5u, (uint32_t)i, 2u, RNG_DOMAIN_CAMERA);
     double est = 0;
     for (int k = 0; k < n; ++k) {
       const std::vector<float> v = qmc_draws(seed, (uint32_t)k, 2);
@@ -146,8 +146,30 @@ TEST(RngQmc, APassEstimatesASmoothIntegralWithLessVariance) {
   EXPECT_LT(var, 0.1 * var_mc);
 }
 
+// The photon methods' camera paths and the path tracer's at the same seed,
+// pass and pixel draw unrelated QMC numbers (a comparison of the two is not
+// of correlated noise): over many pixels, the correlation of the two
+// domains' first numbers is within 4.5 standard errors of 0 (it is 1 for
+// one shared scramble), and no two scrambles are equal.
+TEST(RngQmc, DomainsScrambleApart) {
+  const int pixels = 20000;
+  double s = 0, s2 = 0;
+  int same = 0;
+  for (int i = 0; i < pixels; ++i) {
+    const uint32_t a = rng_qmc_seed(7u, 3u, (uint32_t)i, RNG_DOMAIN_CAMERA);
+    const uint32_t b = rng_qmc_seed(7u, 3u, (uint32_t)i, RNG_DOMAIN_PHOTON_CAMERA);
+    same += a == b;
+    const double p = 12.0 * (qmc_draws(a, 0u, 1)[0] - 0.5) * (qmc_draws(b, 0u, 1)[0] - 0.5);
+    s += p;
+    s2 += p * p;
+  }
+  const double mean = s / pixels, sd = std::sqrt((s2 / pixels - mean * mean) / pixels);
+  EXPECT_EQ(same, 0);
+  EXPECT_LT(std::fabs(mean) / sd, 4.5) << "correlation " << mean;
+}
+
 // A stream that never starts QMC draws Philox alone, and rng_2d is two
-// rng_u01 then: the photon methods' streams are the same as before.
+// rng_u01 then (the photon tracer's streams).
 TEST(RngQmc, WithoutQmcTheStreamIsPhilox) {
   Rng a = rng_make(9u, 2u, 77u, RNG_DOMAIN_CAMERA), b = a;
   for (int i = 0; i < 100; ++i) {

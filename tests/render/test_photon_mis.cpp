@@ -9,9 +9,15 @@
 // floor is Fs); nothing else in the scene, so the direct layer is the same
 // light in every method, against the path tracer's direct layer:
 // unbiased (block z-tests; counting a path twice, both weights 1, fails) and
-// with its noise (per-pixel relMSE against a 16x-spp path-traced image) below
-// the bound set between the measured figures with and without MIS
-// (docs/method-notes.md, "MIS of the direct light").
+// with its noise (per-pixel relMSE of the first 16 passes against a 16x-spp
+// path-traced image) below the bound set between the measured figures with
+// and without MIS (docs/method-notes.md, "MIS of the direct light").
+// The block comparisons take 64 passes: the image mean's spread at 16 passes
+// of 4 spp was 1.3 % (30 seeds), so the 2 % bound on the mean ratio failed one
+// seed in seven, and the 16 passes' variance estimates of 8 blocks made the
+// relMSE bound fail at two of four seeds (mean ratio 1.026 and 1.028, while
+// 16 384 spp of the same method and the path tracer agree within 0.1 %).
+#include <algorithm>
 #include <cmath>
 
 #include "render_harness.h"
@@ -53,19 +59,31 @@ double pixel_rel_mse(const PassSet& a, const PassSet& b) {
   return n ? sum / n : 0.0;
 }
 
+// The first n passes of s.
+PassSet first_passes(const PassSet& s, int n) {
+  PassSet r = s;
+  r.passes.resize(std::min<size_t>((size_t)n, s.passes.size()));
+  return r;
+}
+
 }  // namespace
 
 TEST(PhotonMis, PolishedFloorUnderSmallLampDirectLayer) {
   Scene scene = polished_floor_small_lamp();
-  const int w = 64, passes = 16, spp = 4;
+  const int w = 64, passes = 64, noise_passes = 16, spp = 4;
   const struct {
     Method method;
     int bdd;
     const char* name;
-    double bound;  // per-pixel relMSE bound, between the figures with and without MIS
-  } kCases[] = {{Method::Standard, 0, "standard bdd 0", 0.013},
-                {Method::Standard, 1, "standard bdd 1", 0.013},
-                {Method::QuasiSpecular, 0, "qs bdd 0", 0.013}};
+    // Per-pixel relMSE bound, between the figures with and without MIS. With
+    // the camera paths' QMC samples (kernels/shared/rng.h), MIS: 0.0057-0.0063
+    // at four seeds in every case; next-event estimation alone at standard
+    // BDD 0's last vertex (PHOTON_MIS_LAST_RAY 0): 0.011 and 0.0122 at two
+    // (with independent samples the figures were 0.0093 and 0.0167, bound 0.013).
+    double bound;
+  } kCases[] = {{Method::Standard, 0, "standard bdd 0", 0.0085},
+                {Method::Standard, 1, "standard bdd 1", 0.0085},
+                {Method::QuasiSpecular, 0, "qs bdd 0", 0.0085}};
   for (const auto& k : kCases) {
     RenderOptions pt;
     pt.method = Method::PathTrace;
@@ -83,7 +101,8 @@ TEST(PhotonMis, PolishedFloorUnderSmallLampDirectLayer) {
     const PassSet got = render_passes(scene, o, passes, w, w, LAYER_DIRECT);
     expect_finite(got);
     BlockComparison c = compare_blocks(got, ref, 8);
-    const double e_got = pixel_rel_mse(got, ref), e_pt = pixel_rel_mse(pt_equal, ref);
+    const double e_got = pixel_rel_mse(first_passes(got, noise_passes), ref);
+    const double e_pt = pixel_rel_mse(first_passes(pt_equal, noise_passes), ref);
     std::printf("%-16s direct: relMSE %.2e (noise %.2e) max|z| %.2f over %d blocks, mean ratio %.4f; per-pixel "
                 "relMSE %.3g (path tracer at equal spp %.3g)\n  largest:%s\n",
                 k.name, c.rel_mse, c.noise_rel_mse, c.max_abs_z, c.blocks, c.mean_ratio, e_got, e_pt,

@@ -124,6 +124,36 @@ TEST(Production, ErrorMidRenderWritesThePassesDoneThenFails) {
   EXPECT_FALSE(fs::exists(w / "none.exr"));
 }
 
+// Without --spp-per-pass the path tracer takes several samples a pass (its
+// QMC samples of a pass stratify; render_job.h, default_spp_per_pass): 32 spp
+// are 8 passes of 4; the scene's render block, then the command line, win.
+TEST(Production, SamplesPerPassDefaultAndOverrides) {
+  Workdir w;
+  auto records = [&](const std::vector<std::string>& args, int* last_spp) {
+    Proc p = run(w, args);
+    EXPECT_EQ(p.rc, 0) << p.err;
+    std::istringstream lines(p.out);
+    int n = 0;
+    for (std::string line; std::getline(lines, line); ++n) *last_spp = nlohmann::json::parse(line)["spp"];
+    return n;
+  };
+  int spp = 0;
+  EXPECT_EQ(records({"render", w.scene, "--out", w / "a.exr", "--spp", "32", "--log", "json"}, &spp), 8);
+  EXPECT_EQ(spp, 32);
+  EXPECT_EQ(records({"render", w.scene, "--out", w / "b.exr", "--spp", "32", "--spp-per-pass", "32", "--log", "json"},
+                    &spp), 1);
+  EXPECT_EQ(spp, 32);
+  EXPECT_EQ(records({"render", w.scene, "--out", w / "c.exr", "--spp", "32", "--method", "standard", "--photons",
+                     "1000", "--log", "json"}, &spp), 32);
+  nlohmann::json s = nlohmann::json::parse(read_text(w.scene));
+  s["render"] = {{"spp_per_pass", 16}};
+  std::ofstream(w / "sixteen.json") << s.dump();
+  EXPECT_EQ(records({"render", w / "sixteen.json", "--out", w / "d.exr", "--spp", "32", "--log", "json"}, &spp), 2);
+  EXPECT_EQ(records({"render", w / "sixteen.json", "--out", w / "e.exr", "--spp", "32", "--spp-per-pass", "8", "--log",
+                     "json"}, &spp), 4);
+  EXPECT_EQ(spp, 32);
+}
+
 TEST(Production, JsonLogHasOneRecordPerPass) {
   Workdir w;
   Proc pt = run(w, render_args(w, w / "pt.exr", {"--spp", "3", "--log", "json"}));
