@@ -227,9 +227,15 @@ void add_analytic_object(const JNode& o, const AnalyticShape& an, Scene& scene) 
   sh.area = float(area);
   sh.flags = an.kind == PRIM_SPHERE ? TRI_SPHERE : TRI_DISK;
   set3(sh.n0, an.center);
-  set3(sh.n1, an.normal);
-  set3(sh.n2, an.normal);
   sh.uv[0] = an.radius;
+  if (an.kind == PRIM_SPHERE) {  // the object's axes, for its texture coordinates (surface.h)
+    set3(sh.n1, an.axis_x);
+    set3(sh.n2, an.axis_y);
+    sh.uv[1] = an.handed;
+  } else {
+    set3(sh.n1, an.normal);
+    set3(sh.n2, an.normal);
+  }
   scene.shade.push_back(sh);
   // The box: a sphere's c +- r, a disk's c +- r sqrt(1 - n_a^2) on each axis.
   const float* c = sh.n0;

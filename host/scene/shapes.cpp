@@ -303,6 +303,9 @@ bool build_analytic_shape(const JNode& o, const Transform& xf, AnalyticShape* ou
   // A mirroring transform keeps the disk's front along the transformed normal.
   vec3 n = mul(xf.nm, a.normal);
   a.normal = vnormalize(n);
+  a.axis_x = vnormalize(mul(xf.m, v3(1, 0, 0)));
+  a.axis_y = vnormalize(mul(xf.m, v3(0, 1, 0)));
+  a.handed = xf.flips ? -1.0f : 1.0f;
   *out = a;
   return true;
 }

@@ -45,6 +45,11 @@ struct AnalyticShape {
   vec3 center = {0, 0, 0};
   vec3 normal = {0, 0, 1};  // disk: unit, its front
   float radius = 0.0f;
+  // Sphere: the object's x and y axes in the world (unit) and +1, or -1
+  // where the transform mirrors (the z axis is handed x cross y): its
+  // texture coordinates follow the object's axes, as the icosphere's do.
+  vec3 axis_x = {1, 0, 0}, axis_y = {0, 1, 0};
+  float handed = 1.0f;
 };
 // True (and *out filled, keys checked) when the object is an exact sphere or
 // a disk; false for every other shape (build_shape makes its triangles).

@@ -34,13 +34,15 @@ QFN SurfaceHit surface_at(const SceneView* s, vec3 o, vec3 d, Hit h) {
   sh.kind = tv->kind;
   if (tv->kind == PRIM_SPHERE) {
     /* Exact normal (outward: a sphere's front is its outside) and the
-     * icosphere's longitude / latitude in world axes (shapes.cpp). */
+     * icosphere's longitude / latitude (shapes.cpp) in the object's axes:
+     * x and y in n1 and n2, z = uv[1] (x cross y) (scene_loader.cpp). */
     vec3 n;
     sh.p = sphere_hit_point(tv, o, d, h.t, &n, &sh.p_err);
     sh.ng = n;
     sh.ns = n;
-    sh.tu = 0.5f + atan2(n.z, n.x) * Q_INV_2PI;
-    sh.tv = 0.5f + asin(clamp(n.y, -1.0f, 1.0f)) * Q_INV_PI;
+    vec3 ax = v3ga(ts->n1), ay = v3ga(ts->n2), az = vscale(vcross(ax, ay), ts->uv[1]);
+    sh.tu = 0.5f + atan2(vdot(n, az), vdot(n, ax)) * Q_INV_2PI;
+    sh.tv = 0.5f + asin(clamp(vdot(n, ay), -1.0f, 1.0f)) * Q_INV_PI;
     return sh;
   }
   if (tv->kind == PRIM_DISK) {

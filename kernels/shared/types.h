@@ -112,8 +112,10 @@ typedef struct {
 #define TRI_HAS_UV 2
 #define TRI_SENSOR 4 /* part of a mesh flagged "sensor": records every photon, direct ones included */
 /* An analytic primitive (FEAT_ANALYTIC): its TriShade holds the shape in
- * world space, n0 = centre, n1 = unit normal (disk), uv[0] = radius; normals
- * and texture coordinates are computed at the hit (surface.h). */
+ * world space, n0 = centre, n1 = unit normal (disk), uv[0] = radius; a
+ * sphere's n1, n2 = its object's x and y axes and uv[1] = +1, or -1 where
+ * they are mirrored (its z axis uv[1] (x cross y)); normals and texture
+ * coordinates are computed at the hit (surface.h). */
 #define TRI_SPHERE 8
 #define TRI_DISK 16
 

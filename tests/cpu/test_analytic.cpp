@@ -656,3 +656,81 @@ TEST(AnalyticScene, LoaderKeysAndErrors) {
                 .find("unknown key \"subdivisions\""),
             std::string::npos);
 }
+
+namespace quasar {
+namespace {
+
+// Texture coordinates of a point of a unit sphere at the origin's icosphere
+// of level 6 under `xf`: those of the mesh vertex nearest to world point w.
+void nearest_vertex_uv(const Scene& s, vec3 w, float* u, float* v) {
+  double best = 1e30;
+  for (size_t t = 0; t < s.triangle_count(); ++t)
+    for (int k = 0; k < 3; ++k) {
+      const float* p = &s.tri_pos[t * 9 + 3 * k];
+      const double d = (p[0] - w.x) * (p[0] - w.x) + (p[1] - w.y) * (p[1] - w.y) + (p[2] - w.z) * (p[2] - w.z);
+      if (d < best) best = d, *u = s.shade[t].uv[2 * k], *v = s.shade[t].uv[2 * k + 1];
+    }
+}
+
+}  // namespace
+
+// An exact sphere's texture coordinates follow its object's axes as the
+// icosphere's do: under a rotation, and under a rotation with a mirroring
+// scale, the exact sphere's (u, v) at a point equals the icosphere's at its
+// nearest vertex (level 6: within 0.006 away from the poles and the seam).
+// In world longitude / latitude (as before) the two cases read 0.47 and 0.58.
+TEST(AnalyticSphere, TextureCoordinatesFollowTheTransform) {
+  for (const char* xf : {R"({"rotate": [{"axis": [1, 2, 0.5], "deg": 70}, {"axis": [0, 0, 1], "deg": -35}],
+                            "translate": [0.3, -0.2, 0.1]})",
+                         R"({"scale": [-1.5, -1.5, -1.5], "rotate": [{"axis": [0, 1, 1], "deg": 120}]})"}) {
+    auto scene = [&](bool exact) {
+      return load_scene_from_string(
+          std::string(R"({"camera": {"position": [0, 0, -5], "look_at": [0, 0, 0]},
+                         "materials": {"m": {"diffuse": [0.5, 0.5, 0.5]}},
+                         "objects": [{"shape": "sphere", "radius": 1, "material": "m", )") +
+              (exact ? R"("exact": true, )" : R"("subdivisions": 6, )") + R"("transform": )" + xf +
+              R"(}], "lights": [{"type": "point", "position": [0, 4, 0], "intensity": [1, 1, 1]}]})",
+          "uv.json", ".");
+    };
+    const Scene ex = scene(true), ico = scene(false);
+    ASSERT_EQ(ex.triangle_count(), 1u);
+    ASSERT_EQ(ex.shade[0].flags, TRI_SPHERE);
+    TriVerts tv;
+    std::memset(&tv, 0, sizeof tv);
+    set_analytic_record(ex.shade[0], &tv);
+    RenderParams params;
+    std::memset(&params, 0, sizeof params);
+    params.scene_radius = 10.0f;
+    SceneView view;
+    std::memset(&view, 0, sizeof view);
+    view.shade = &ex.shade[0];
+    view.tris = &tv;
+    view.p = &params;
+    const vec3 c = v3ga(ex.shade[0].n0);
+    const float r = ex.shade[0].uv[0];
+    std::mt19937 g(chi2::seed(77));
+    int compared = 0;
+    double worst = 0;
+    for (int i = 0; i < 400; ++i) {
+      const vec3 n = random_unit(g);
+      const vec3 o = vadd(c, vscale(n, 3.0f * r));
+      Hit h;
+      h.prim = 0;
+      h.t = 2.0f * r;
+      h.u = h.v = 0.0f;
+      const SurfaceHit sh = surface_at(&view, o, vneg(n), h);
+      float u = 0, v = 0;
+      nearest_vertex_uv(ico, vadd(c, vscale(n, r)), &u, &v);
+      if (v < 0.1f || v > 0.9f) continue;  // near a pole u is ill-defined
+      double du = std::fabs(sh.tu - u);
+      du = std::min(du, 1.0 - du);  // across the seam
+      worst = std::max({worst, du, (double)std::fabs(sh.tv - v)});
+      ++compared;
+    }
+    EXPECT_GT(compared, 300);
+    EXPECT_LT(worst, 0.006) << xf;
+    std::printf("  transform %.40s...: largest |delta uv| %.4f over %d points\n", xf, worst, compared);
+  }
+}
+
+}  // namespace quasar
