@@ -19,6 +19,8 @@
 // 16 384 spp of the same method and the path tracer agree within 0.1 %).
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <utility>
 
 #include "render_harness.h"
 
@@ -84,17 +86,24 @@ TEST(PhotonMis, PolishedFloorUnderSmallLampDirectLayer) {
   } kCases[] = {{Method::Standard, 0, "standard bdd 0", 0.0085},
                 {Method::Standard, 1, "standard bdd 1", 0.0085},
                 {Method::QuasiSpecular, 0, "qs bdd 0", 0.0085}};
+  // The path-traced images of each BDD (the direct layer follows it), rendered once.
+  std::map<int, std::pair<PassSet, PassSet>> pt_images;  // bdd -> (reference, equal spp)
   for (const auto& k : kCases) {
+    if (pt_images.count(k.bdd)) continue;
     RenderOptions pt;
     pt.method = Method::PathTrace;
-    pt.bdd = k.bdd;  // the direct layer follows this BDD
+    pt.bdd = k.bdd;
     pt.seed = render_seed(1300);
     pt.spp_per_pass = 16 * spp;
-    const PassSet ref = render_passes(scene, pt, passes, w, w, LAYER_DIRECT);
+    PassSet ref = render_passes(scene, pt, passes, w, w, LAYER_DIRECT);
     expect_finite(ref);
     pt.seed = render_seed(1301);
     pt.spp_per_pass = spp;
-    const PassSet pt_equal = render_passes(scene, pt, passes, w, w, LAYER_DIRECT);
+    pt_images[k.bdd] = {std::move(ref), render_passes(scene, pt, noise_passes, w, w, LAYER_DIRECT)};
+  }
+  for (const auto& k : kCases) {
+    const PassSet& ref = pt_images[k.bdd].first;
+    const PassSet& pt_equal = pt_images[k.bdd].second;
     RenderOptions o = material_photon_options(k.method, k.bdd, 83);
     o.photons = 20000;  // the direct layer takes no photons
     o.spp_per_pass = spp;
@@ -102,7 +111,7 @@ TEST(PhotonMis, PolishedFloorUnderSmallLampDirectLayer) {
     expect_finite(got);
     BlockComparison c = compare_blocks(got, ref, 8);
     const double e_got = pixel_rel_mse(first_passes(got, noise_passes), ref);
-    const double e_pt = pixel_rel_mse(first_passes(pt_equal, noise_passes), ref);
+    const double e_pt = pixel_rel_mse(pt_equal, ref);
     std::printf("%-16s direct: relMSE %.2e (noise %.2e) max|z| %.2f over %d blocks, mean ratio %.4f; per-pixel "
                 "relMSE %.3g (path tracer at equal spp %.3g)\n  largest:%s\n",
                 k.name, c.rel_mse, c.noise_rel_mse, c.max_abs_z, c.blocks, c.mean_ratio, e_got, e_pt,
