@@ -52,7 +52,7 @@ CheckResult check_layout(const DeviceInfo& dev, const CheckOptions&) {
 }
 
 // Philox streams for many counters, seeds, passes: u32 and u01 bit for bit
-// (odd items' u01 by QMC: rng_qmc_start, the path tracer's camera samples).
+// (odd items' u01 by QMC: rng_qmc_start, as camera samples draw them).
 CheckResult check_rng(const DeviceInfo& dev, const CheckOptions&) {
   const int items = 4096, per = 13;  // 13: not a multiple of 4, crosses block boundaries
   ClContext cl(dev);

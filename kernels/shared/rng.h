@@ -7,16 +7,17 @@
  * domains (camera, photon, test...) never share a counter. The same header
  * compiled by g++ is the host reference the device tests compare against.
  *
- * Quasi-Monte Carlo for the path tracer's camera samples (rng_qmc_start): the
+ * Quasi-Monte Carlo for camera samples (rng_qmc_start, called by camera.h's
+ * camera_sample_dir for the path tracer and the photon methods): the
  * first RNG_QMC_DIMS numbers of sample k of a pixel's pass are dimension
  * pairs of the Sobol (0,2)-sequence, each pair with its own shuffle of the
  * sample index and its own nested uniform scramble (Owen scrambling by the
  * Laine-Karras hash; Burley, "Practical Hash-based Owen Scrambling", JCGT
- * 2020), seeded per (seed, pass, pixel); the rest from Philox. The k samples
+ * 2020), seeded per (seed, pass, pixel, domain); the rest from Philox. The k samples
  * of a pass are then a scrambled net, while passes stay independent (their
  * variance is the error budget's). Each point is uniform in [0, 1)^d: the
- * estimate is unbiased. Streams that never call rng_qmc_start (photons, the
- * photon methods' camera paths, tests) are Philox alone, as before. */
+ * estimate is unbiased. Streams that never call rng_qmc_start (photons,
+ * tests) are Philox alone. */
 #ifndef QUASAR_RNG_H
 #define QUASAR_RNG_H
 #include "qcompat.h"
