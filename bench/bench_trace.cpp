@@ -14,7 +14,7 @@
 // BvhNode8) gets its rows, with its node count, node bytes and tree memory
 // (nodes + triangles).
 //   scripts/bench-trace.sh [--level 8] [--rays 1000000] [--threads 2]
-//                          [--leaf 8] [--sweep 1,2,4,8,16] [--traversal-cost 1]
+//                          [--leaf 8] [--sweep 1,2,4,8,16] [--traversal-cost 1 (default: auto_traversal_cost)]
 //                          [--bvh 4,8] [--device SEL] [--no-device]
 //                          [--cl-options "-DBVH8_SORT=0"]  (extra OpenCL build options)
 #include <embree3/rtcore.h>
@@ -369,8 +369,8 @@ int run(int argc, char** argv) {
     };
     row("incoherent", te_inco, th_inco, d_inco, inco.size(), true);
     row("camera", te_cam, th_cam, d_cam, cam.size(), false);
-    std::printf("%-5s node %3zu bytes, nodes %.1f MB, triangles %.1f MB;  same prim as Embree: host %.3f %% / %.3f %%",
-                "", bvh.width == 8 ? sizeof(BvhNode8) : sizeof(BvhNode), (double)node_bytes(bvh) / 1e6,
+    std::printf("%-5s SAH node cost %g, node %3zu bytes, nodes %.1f MB, triangles %.1f MB;  same prim as Embree: host %.3f %% / %.3f %%",
+                "", bvh.traversal_cost, bvh.width == 8 ? sizeof(BvhNode8) : sizeof(BvhNode), (double)node_bytes(bvh) / 1e6,
                 (double)(bvh.tris.size() * sizeof(TriVerts)) / 1e6, agree(ph_inco, pe_inco),
                 agree(ph_cam, pe_cam));
     if (ctx) std::printf(", OpenCL %.3f %% / %.3f %%", agree(d_inco.prim, pe_inco), agree(d_cam.prim, pe_cam));

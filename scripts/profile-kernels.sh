@@ -25,8 +25,8 @@ cp -r kernels "$OUT/kernels"
 STAGES="traversal:bvh_intersect,bvh_occluded,tri_intersect_pre,ray_prepare
 surface:surface_at,surface_orient,surface_frame,material_bsdf,spawn_ray_origin,offset_ray_origin_err,tri_hit_point,pass_null_boundary
 bsdf:bsdf_eval,bsdf_pdf,bsdf_sample,bsdf_radiance_scale
-light:light_sample,light_pdf,light_radiance,sph_tri_make,sph_tri_sample,light_emit_photon,environment_pdf
-rng:rng_u01,rng_u32
+light:light_sample,light_pdf,light_radiance,sph_tri_make,sph_tri_sample,sph_rect_make,sph_rect_sample,light_quad_rect,light_emit_photon,environment_pdf
+rng:rng_u01,rng_u32,rng_2d,rng_qmc_next,rng_qmc_start
 gather:gather_one,gather_photons,kd_knn,kd_iter_next,kd_iter_init,volume_gather,volume_gather2
 photon:photon_write,photon_count_cut,photon_next_tag
 media:medium_sample_flight,shadow_transmittance,medium_transmittance"

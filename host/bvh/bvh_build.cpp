@@ -406,6 +406,7 @@ FlatBvh build_bvh(const float* tri_pos, size_t tri_count, const BvhBuildOptions&
   if (options.width != 4 && options.width != 8)
     throw std::invalid_argument("build_bvh: width must be 4 or 8 (is " + std::to_string(options.width) + ")");
   out.width = options.width;
+  out.traversal_cost = options.traversal_cost > 0.0f ? options.traversal_cost : auto_traversal_cost(tri_count);
   const int depth_limit = options.width == 8 ? BVH8_MAX_DEPTH : BVH_MAX_DEPTH;
   const int max_depth = options.max_depth < 0 ? depth_limit : options.max_depth;
   if (options.max_leaf_size < 1 || options.max_leaf_size > RTC_BUILD_MAX_PRIMITIVES_PER_LEAF)
@@ -473,7 +474,7 @@ FlatBvh build_bvh(const float* tri_pos, size_t tri_count, const BvhBuildOptions&
   args.sahBlockSize = 1;
   args.minLeafSize = 1;
   args.maxLeafSize = static_cast<unsigned>(options.max_leaf_size);
-  args.traversalCost = options.traversal_cost;
+  args.traversalCost = out.traversal_cost;
   args.intersectionCost = options.intersection_cost;
   args.bvh = bvh;
   args.primitives = prims.data();

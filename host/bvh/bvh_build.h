@@ -32,13 +32,9 @@ struct BvhBuildOptions {
   // leaves above 4 are rare, so 4 and 8 give nearly the same tree.
   int max_leaf_size = 8;
   // SAH costs of one node visit and one triangle test (Embree's defaults are
-  // 1, 1). A visit of a 4-wide node costs about four triangle tests: on PoCL
-  // it is mostly the cache miss on the node, while a leaf's triangles share
-  // their lines. bench-trace.sh --traversal-cost 1/2/4 (1.3 M triangles,
-  // process CPU time, loaded machine): incoherent 0.43-0.49 / 0.45-0.47 /
-  // 0.49-0.51 x Embree, camera unchanged (0.52-0.55); 3.4x fewer nodes than
-  // cost 1 and a faster build.
-  float traversal_cost = 4.0f;
+  // 1, 1); 0 (the default): auto_traversal_cost() of the primitive count.
+  // Explicit: bench-trace.sh --traversal-cost.
+  float traversal_cost = 0.0f;
   float intersection_cost = 1.0f;
   // Deepest node allowed (0..BVH_MAX_DEPTH for width 4, 0..BVH8_MAX_DEPTH for
   // width 8; 0: the root alone; -1: that maximum), for kernels that want a
@@ -61,7 +57,21 @@ struct FlatBvh {
   double flatten_ms = 0.0;  // tree to arrays
   int depth = 0;            // edges from the root to the deepest node
   bool fallback = false;    // Embree could not meet the depth bound: median split used
+  float traversal_cost = 0.0f;  // the SAH node-visit cost the build used
 };
+
+// The SAH node-visit cost (against a triangle test's 1) build_bvh uses when
+// BvhBuildOptions::traversal_cost is 0. Above kSmallTreeTriangles primitives
+// a 4-wide node visit costs about four triangle tests on PoCL: mostly the
+// cache miss on the node, while a leaf's triangles share their lines; cost 4
+// makes 3.4x fewer nodes than cost 1 and traces 1.2x faster on the 1.3 M-
+// triangle benchmark. A small tree stays in the L1 and L2 caches, where a
+// node visit is cheap and a leaf's triangle tests are what cost: cost 1
+// splits the Cornell box's 32 triangles into 8 nodes (3 at cost 4), so that
+// a ray tests the walls it crosses, not most of the box (docs/bvh.md, "The SAH
+// cost of a node visit"). The 20 480-triangle icosphere traces alike at 1 and 4.
+inline constexpr size_t kSmallTreeTriangles = 16384;
+inline float auto_traversal_cost(size_t primitives) { return primitives <= kSmallTreeTriangles ? 1.0f : 4.0f; }
 
 // tri_pos: 9 floats per triangle (p0, p1, p2). Throws std::invalid_argument
 // naming the first triangle with a NaN or infinite coordinate, std::length_error

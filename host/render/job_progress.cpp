@@ -44,9 +44,9 @@ void JobProgress::header(const Scene& scene, const Renderer& r, const ClContext&
     std::fprintf(stderr, "stats: features 0x%x (%s)\n", r.device_scene().features,
                  feature_names(r.device_scene().features).c_str());
     const FlatBvh& bvh = r.device_scene().bvh;
-    std::fprintf(stderr, "stats: BVH %d-wide (%s): %zu nodes of %zu bytes, depth %d, %zu primitives\n", bvh.width,
+    std::fprintf(stderr, "stats: BVH %d-wide (%s): %zu nodes of %zu bytes, depth %d, %zu primitives, SAH node cost %g\n", bvh.width,
                  r.bvh_choice().reason.c_str(), bvh.width == 8 ? bvh.nodes8.size() : bvh.nodes.size(),
-                 bvh.width == 8 ? sizeof(BvhNode8) : sizeof(BvhNode), bvh.depth, bvh.tris.size());
+                 bvh.width == 8 ? sizeof(BvhNode8) : sizeof(BvhNode), bvh.depth, bvh.tris.size(), bvh.traversal_cost);
     if (!r.pt_kernel_used().empty())
       std::fprintf(stderr, "stats: path tracer kernels: %s%s%s\n", r.pt_kernel_used().c_str(),
                    r.pt_kernel_note().empty() ? "" : " (", r.pt_kernel_note().empty() ? "" : (r.pt_kernel_note() + ")").c_str());

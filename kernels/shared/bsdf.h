@@ -560,10 +560,11 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
     float om = -expm1(l);
     float c = exp(l);
     float sn = sqrt(qmax(0.0f, om * (1.0f + c)));
-    float phi = 2.0f * M_PI_F * u2;
+    float sp, cp;
+    sincos_turn(u2, &sp, &cp);
     vec3 r = v3(-wo.x, -wo.y, wo.z);
     Frame fr = frame_from(r);
-    vec3 wi = frame_to_world(fr, v3(sn * cos(phi), sn * sin(phi), c));
+    vec3 wi = frame_to_world(fr, v3(sn * cp, sn * sp, c));
     if (!(wi.z > 0.0f)) return 0; /* below the surface: weight 0 */
     s->wi = wi;
     s->pdf = (n + 1.0f) * Q_INV_2PI * lobe_cos_pow(n, om);

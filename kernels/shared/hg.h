@@ -23,6 +23,7 @@
 #ifndef QUASAR_HG_H
 #define QUASAR_HG_H
 #include "qcompat.h"
+#include "sampling.h"
 
 /* The pdf from both 1 - mu and 1 + mu, for callers that have them accurately
  * (the sampler does): at g = 0.999 the lobe is 5e-7 wide in 1 - mu, which a
@@ -93,9 +94,10 @@ QFN HgMu hg_sample_mu(float g, float xi) {
 QFN vec3 hg_sample(float g, float xi0, float xi1, vec3 dir) {
   HgMu m = hg_sample_mu(g, xi0);
   float sn = sqrt(m.one_minus_mu * m.one_plus_mu);
-  float phi = 2.0f * M_PI_F * xi1;
+  float sp, cp;
+  sincos_turn(xi1, &sp, &cp);
   Frame f = frame_from(dir);
-  return frame_to_world(f, v3(sn * cos(phi), sn * sin(phi), m.mu));
+  return frame_to_world(f, v3(sn * cp, sn * sp, m.mu));
 }
 
 /* The cdf in mu, P(cos <= mu), for tests and for inverting by hand:

@@ -182,8 +182,9 @@ QFN RayPre ray_prepare(vec3 o, vec3 d) {
   r.okx = vget(o, kx);
   r.oky = vget(o, ky);
   r.okz = vget(o, kz);
-  r.ikx = ray_safe_inv(vget(d, kx));
-  r.iky = ray_safe_inv(vget(d, ky));
+  /* ray_safe_inv(d[kx]), ray_safe_inv(d[ky]): the values above, not two more divisions. */
+  r.ikx = kx == 0 ? r.ix : (kx == 1 ? r.iy : r.iz);
+  r.iky = ky == 0 ? r.ix : (ky == 1 ? r.iy : r.iz);
   return r;
 }
 

@@ -186,10 +186,11 @@ QFN vec3 sphere_cone_sample(QG const Light* l, vec3 p, float u1, float u2, float
   float cos_a = sin2t / sinmax + cos_t * sqrt(qmax(0.0f, 1.0f - ratio));
   cos_a = clamp(cos_a, -1.0f, 1.0f);
   float sin_a = sqrt(qmax(0.0f, 1.0f - cos_a * cos_a));
-  float phi = 2.0f * M_PI_F * u2;
+  float sp, cp;
+  sincos_turn(u2, &sp, &cp);
   Frame f = frame_from(vscale(wc, 1.0f / dc));
   /* Normal at the sampled point: -axis tilted by alpha. */
-  vec3 nl = vadd(vscale(f.n, -cos_a), vadd(vscale(f.t, sin_a * cos(phi)), vscale(f.b, sin_a * sin(phi))));
+  vec3 nl = vadd(vscale(f.n, -cos_a), vadd(vscale(f.t, sin_a * cp), vscale(f.b, sin_a * sp)));
   vec3 y = vmadd(c, nl, r);
   vec3 dv = vsub(y, p);
   float dl = vlen(dv);

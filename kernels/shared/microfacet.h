@@ -22,6 +22,7 @@
 #ifndef QUASAR_MICROFACET_H
 #define QUASAR_MICROFACET_H
 #include "qcompat.h"
+#include "sampling.h"
 
 #define GGX_ALPHA_MIN 1e-4f
 
@@ -51,8 +52,9 @@ QFN vec3 ggx_sample_visible(vec3 v, float ax, float ay, float u1, float u2) {
   float len2 = vh.x * vh.x + vh.y * vh.y;
   vec3 t1 = len2 > 0.0f ? vscale(v3(-vh.y, vh.x, 0.0f), 1.0f / sqrt(len2)) : v3(1.0f, 0.0f, 0.0f);
   vec3 t2 = vcross(vh, t1);
-  float r = sqrt(u1), phi = 2.0f * M_PI_F * u2;
-  float p1 = r * cos(phi), p2 = r * sin(phi);
+  float r = sqrt(u1), sp, cp;
+  sincos_turn(u2, &sp, &cp);
+  float p1 = r * cp, p2 = r * sp;
   float s = 0.5f * (1.0f + vh.z);
   p2 = (1.0f - s) * sqrt(qmax(0.0f, (1.0f - p1) * (1.0f + p1))) + s * p2;
   float pz = sqrt(qmax(0.0f, 1.0f - p1 * p1 - p2 * p2));

@@ -37,8 +37,9 @@ typedef struct {
   philox4x32_ctr_t out;
   int used; /* words of `out` consumed; 4 = draw a new block */
   uint qmc_seed;  /* the pixel's pass's scramble */
-  uint qmc_index; /* the sample's index in the pass */
+  uint qmc_index_rev; /* the sample's index in the pass, bits reversed */
   uint qmc_shuffled; /* the index as the current dimension pair shuffles it */
+  uint qmc_odd_seed; /* the current pair's second component's scramble */
   int qmc_dim;    /* the next dimension; -1: Philox only */
 } Rng;
 
@@ -61,8 +62,9 @@ QFN Rng rng_make(uint seed, uint pass, uint index, uint domain) {
   r.out = r.ctr;
   r.used = 4;
   r.qmc_seed = 0u;
-  r.qmc_index = 0u;
+  r.qmc_index_rev = 0u;
   r.qmc_shuffled = 0u;
+  r.qmc_odd_seed = 0u;
   r.qmc_dim = -1;
   return r;
 }
@@ -118,16 +120,18 @@ QFN uint rng_laine_karras(uint x, uint seed) {
  * odd one. Component 0 is the shuffled index's bits reversed, component 1
  * the Sobol second dimension, each nested-scrambled with its own seed:
  * owen(v) = reverse(laine_karras(reverse(v))), so owen(reverse(i)) =
- * reverse(laine_karras(i)). */
+ * reverse(laine_karras(i)). The even dimension keeps what the odd one
+ * needs (the shuffled index, the second component's scramble), and the
+ * reversed index is taken once a sample (rng_qmc_start). */
 QFN uint rng_qmc_next(Rng* r) {
   uint d = (uint)r->qmc_dim;
   r->qmc_dim += 1;
+  if (d & 1u)
+    return rng_reverse_bits(rng_laine_karras(rng_sobol_dim1_reversed(r->qmc_shuffled), r->qmc_odd_seed));
   uint pair_seed = rng_hash(r->qmc_seed ^ rng_hash(d >> 1));
-  if (!(d & 1u)) {
-    r->qmc_shuffled = rng_reverse_bits(rng_laine_karras(rng_reverse_bits(r->qmc_index), pair_seed)) & 0xFFFFu;
-    return rng_reverse_bits(rng_laine_karras(r->qmc_shuffled, rng_hash(pair_seed ^ 0xa511e9b3u)));
-  }
-  return rng_reverse_bits(rng_laine_karras(rng_sobol_dim1_reversed(r->qmc_shuffled), rng_hash(pair_seed ^ 0x63d83595u)));
+  r->qmc_odd_seed = rng_hash(pair_seed ^ 0x63d83595u);
+  r->qmc_shuffled = rng_reverse_bits(rng_laine_karras(r->qmc_index_rev, pair_seed)) & 0xFFFFu;
+  return rng_reverse_bits(rng_laine_karras(r->qmc_shuffled, rng_hash(pair_seed ^ 0xa511e9b3u)));
 }
 
 /* The scramble of a pixel's pass (seed, pass, pixel) in a domain. The path
@@ -141,7 +145,7 @@ QFN uint rng_qmc_seed(uint seed, uint pass, uint pixel, uint domain) {
 /* Sample `index` of the pass begins: its first RNG_QMC_DIMS numbers by QMC. */
 QFN void rng_qmc_start(Rng* r, uint index, uint seed) {
   r->qmc_seed = seed;
-  r->qmc_index = index;
+  r->qmc_index_rev = rng_reverse_bits(index);
   r->qmc_dim = RNG_QMC_DIMS > 0 ? 0 : -1;
 }
 

@@ -14,45 +14,77 @@
 #define QUASAR_SAMPLING_H
 #include "qcompat.h"
 
-/* Concentric map of the square onto the unit disc (Shirley and Chiu 1997),
- * in polar form: radius in [0, 1) and angle. Uniform in area, pdf 1/pi.
- * The polar form lets the cosine warp below use 1 - r^2 = (1-r)(1+r) without
- * the rounding of x^2 + y^2. */
-QFN void sample_concentric_disc_polar(float u0, float u1, float* r, float* phi) {
+/* sin x and cos x for |x| <= pi / 4: Taylor series to degree 9 and 10 (the
+ * terms left out are below 2e-9 there), so a few ulp of rounding, with no
+ * range reduction (OpenCL's sin and cos call one whatever the argument: a
+ * twentieth of the path tracer's time on PoCL). Only + and *: the same bits on
+ * the host and on every device with contraction off. */
+QFN void sincos_quarter(float x, float* s, float* c) {
+  float x2 = x * x;
+  *s = x * (1.0f + x2 * (-1.0f / 6.0f + x2 * (1.0f / 120.0f + x2 * (-1.0f / 5040.0f + x2 * (1.0f / 362880.0f)))));
+  *c = 1.0f + x2 * (-0.5f + x2 * (1.0f / 24.0f + x2 * (-1.0f / 720.0f + x2 * (1.0f / 40320.0f + x2 * (-1.0f / 3628800.0f)))));
+}
+
+/* sin and cos of 2 pi u for u in [0, 1] (an azimuth in turns). The quadrant
+ * comes from u exactly: 4 u is exact, q = the nearest integer, and f = 4 u - q
+ * in [-1/2, 1/2] is exact (Sterbenz), so the angle is q pi/2 + f pi/2 with
+ * |f pi/2| <= pi/4. */
+QFN void sincos_turn(float u, float* s, float* c) {
+  float q = floor(4.0f * u + 0.5f);
+  float sx, cx;
+  sincos_quarter((4.0f * u - q) * (0.5f * M_PI_F), &sx, &cx);
+  int k = (int)q & 3;
+  *s = k == 0 ? sx : (k == 1 ? cx : (k == 2 ? -sx : -cx));
+  *c = k == 0 ? cx : (k == 1 ? -sx : (k == 2 ? -cx : sx));
+}
+
+/* Concentric map of the square onto the unit disc (Shirley and Chiu 1997):
+ * radius r in [0, 1) and the direction (c, s) of the point, which is
+ * (r c, r s). Uniform in area, pdf 1/pi. The angle, pi/4 (b / a) or
+ * pi/2 - pi/4 (a / b), is within pi/4 of an axis, so its sine and cosine
+ * come from sincos_quarter (a negative radius is the point seen through the
+ * origin: both signs flip). The polar form lets the cosine warp below use
+ * 1 - r^2 = (1-r)(1+r) without the rounding of x^2 + y^2. */
+QFN void sample_concentric_disc_polar(float u0, float u1, float* r, float* c, float* s) {
   float a = 2.0f * u0 - 1.0f;
   float b = 2.0f * u1 - 1.0f;
   if (a == 0.0f && b == 0.0f) {
     *r = 0.0f;
-    *phi = 0.0f;
-  } else if (fabs(a) > fabs(b)) {
-    *r = a;
-    *phi = (0.25f * M_PI_F) * (b / a);
-  } else {
-    *r = b;
-    *phi = 0.5f * M_PI_F - (0.25f * M_PI_F) * (a / b);
+    *c = 1.0f;
+    *s = 0.0f;
+    return;
   }
-  /* A negative radius is the same point seen through the origin. */
-  if (*r < 0.0f) {
-    *r = -*r;
-    *phi += M_PI_F;
+  float sx, cx;
+  if (fabs(a) > fabs(b)) {
+    sincos_quarter((0.25f * M_PI_F) * (b / a), &sx, &cx);
+    float sg = a < 0.0f ? -1.0f : 1.0f;
+    *r = fabs(a);
+    *c = sg * cx;
+    *s = sg * sx;
+  } else {
+    sincos_quarter((0.25f * M_PI_F) * (a / b), &sx, &cx);
+    float sg = b < 0.0f ? -1.0f : 1.0f;
+    *r = fabs(b);
+    *c = sg * sx;
+    *s = sg * cx;
   }
 }
 
 /* A point (x, y, 0) on the unit disc, pdf 1/pi per unit area. */
 QFN vec3 sample_concentric_disc(float u0, float u1) {
-  float r, phi;
-  sample_concentric_disc_polar(u0, u1, &r, &phi);
-  return v3(r * cos(phi), r * sin(phi), 0.0f);
+  float r, c, s;
+  sample_concentric_disc_polar(u0, u1, &r, &c, &s);
+  return v3(r * c, r * s, 0.0f);
 }
 
 /* Cosine-weighted hemisphere around +z (Malley's method: lift the disc).
  * pdf = cos(theta) / pi per steradian. z = sqrt((1-r)(1+r)) rather than
  * sqrt(1 - x^2 - y^2): at the rim r = 1 - 2^-24 it stays positive. */
 QFN vec3 sample_cosine_hemisphere(float u0, float u1) {
-  float r, phi;
-  sample_concentric_disc_polar(u0, u1, &r, &phi);
+  float r, c, s;
+  sample_concentric_disc_polar(u0, u1, &r, &c, &s);
   float z = sqrt(qmax(0.0f, (1.0f - r) * (1.0f + r)));
-  return v3(r * cos(phi), r * sin(phi), z);
+  return v3(r * c, r * s, z);
 }
 QFN float pdf_cosine_hemisphere(float cos_theta) { return cos_theta > 0.0f ? cos_theta * Q_INV_PI : 0.0f; }
 
@@ -62,8 +94,9 @@ QFN float pdf_cosine_hemisphere(float cos_theta) { return cos_theta > 0.0f ? cos
 QFN vec3 sample_uniform_sphere(float u0, float u1) {
   float z = 1.0f - 2.0f * u0;
   float r = 2.0f * sqrt(qmax(0.0f, u0 * (1.0f - u0)));
-  float phi = 2.0f * M_PI_F * u1;
-  return v3(r * cos(phi), r * sin(phi), z);
+  float sp, cp;
+  sincos_turn(u1, &sp, &cp);
+  return v3(r * cp, r * sp, z);
 }
 #define PDF_UNIFORM_SPHERE (0.25f * Q_INV_PI)
 
@@ -77,8 +110,9 @@ QFN vec3 sample_uniform_cone(float u0, float u1, float one_minus_cos_max) {
   float om = u0 * one_minus_cos_max; /* 1 - cos(theta), uniform */
   float z = 1.0f - om;
   float s = sqrt(qmax(0.0f, om * (2.0f - om)));
-  float phi = 2.0f * M_PI_F * u1;
-  return v3(s * cos(phi), s * sin(phi), z);
+  float sp, cp;
+  sincos_turn(u1, &sp, &cp);
+  return v3(s * cp, s * sp, z);
 }
 QFN float pdf_uniform_cone(float one_minus_cos_max) { return Q_INV_2PI / one_minus_cos_max; }
 

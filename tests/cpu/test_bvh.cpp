@@ -29,6 +29,7 @@
 #include <vector>
 
 #include "bvh/bvh_build.h"
+#include "scene/scene.h"
 #include "kernels/shared/intersect.h"
 
 namespace quasar {
@@ -1063,6 +1064,73 @@ TEST(Bvh8, DegenerateScenesMatchBruteForce) {
   }
   std::printf("  %ld rays, %ld differ from brute force\n", rays, bad);
   EXPECT_EQ(bad, 0);
+}
+
+// The SAH node-visit cost follows the tree's size (auto_traversal_cost): a
+// small scene gets cost 1, so that a ray tests the triangles of the leaves it
+// crosses before its hit, not most of the scene. Measured as the triangles of
+// the leaves whose (padded) boxes a ray enters within (0, t_hit], the tests an
+// ideally ordered traversal makes, for rays from points inside the Cornell box
+// (32 triangles) in uniform directions: the automatic tree must need at most
+// 0.8x the tests of the cost-4 tree (the larger scenes' cost). Above
+// kSmallTreeTriangles the cost is 4, and an explicit cost wins.
+int leaf_tests_before_hit(const FlatBvh& b, vec3 o, vec3 d, float t_hit) {
+  RayPre r = ray_prepare(o, d);
+  int stack[BVH_STACK_SIZE], sp = 0, tests = 0, ni = 0;
+  for (;;) {
+    float te[4];
+    qf4_store(ray_box4(&r, &b.nodes[ni], t_hit), te);
+    for (int c = 0; c < 4; ++c) {
+      if (te[c] < 0.0f) continue;
+      if (b.nodes[ni].count[c] == 0) stack[sp++] = b.nodes[ni].child[c];
+      else tests += b.nodes[ni].count[c];
+    }
+    if (sp == 0) return tests;
+    ni = stack[--sp];
+  }
+}
+
+TEST(Bvh, NodeCostFollowsTreeSize) {
+  Scene s = load_scene(std::string(QUASAR_SOURCE_DIR) + "/scenes/cornell_box.json");
+  const size_t n = s.triangle_count();
+  FlatBvh automatic = build_bvh(s.tri_pos.data(), n);
+  BvhBuildOptions four;
+  four.traversal_cost = 4.0f;
+  FlatBvh large = build_bvh(s.tri_pos.data(), n, four);
+  EXPECT_EQ(automatic.traversal_cost, 1.0f);
+  EXPECT_EQ(large.traversal_cost, 4.0f);
+  std::mt19937 rng(test_seed(11));
+  std::uniform_real_distribution<float> u(0.0f, 1.0f);
+  long tests_auto = 0, tests_four = 0, hits = 0;
+  const int rays = 20000;
+  for (int i = 0; i < rays; ++i) {
+    float p[3];
+    for (int a = 0; a < 3; ++a) p[a] = s.bounds_min[a] + (0.05f + 0.9f * u(rng)) * (s.bounds_max[a] - s.bounds_min[a]);
+    vec3 o = v3(p[0], p[1], p[2]);
+    float z = 1.0f - 2.0f * u(rng), phi = 6.2831853f * u(rng), rr = std::sqrt(std::max(0.0f, 1.0f - z * z));
+    vec3 d = v3(rr * std::cos(phi), rr * std::sin(phi), z);
+    Hit h4, ha;
+    flat_intersect(large, o, d, Q_BIG, &h4);
+    flat_intersect(automatic, o, d, Q_BIG, &ha);
+    ASSERT_EQ(h4.prim >= 0, ha.prim >= 0);
+    if (ha.prim < 0) continue;
+    ++hits;
+    tests_auto += leaf_tests_before_hit(automatic, o, d, ha.t);
+    tests_four += leaf_tests_before_hit(large, o, d, h4.t);
+  }
+  ASSERT_GT(hits, rays / 2);
+  const double per_ray_auto = (double)tests_auto / hits, per_ray_four = (double)tests_four / hits;
+  std::printf("triangle tests a ray, Cornell box: cost 1 (auto) %.2f (%zu nodes), cost 4 %.2f (%zu nodes)\n",
+              per_ray_auto, automatic.nodes.size(), per_ray_four, large.nodes.size());
+  EXPECT_LE(per_ray_auto, 0.8 * per_ray_four);
+
+  Mesh big = icosphere(5);  // 20 480 triangles
+  std::vector<float> pos = big.pos();
+  ASSERT_GT(big.tris.size(), kSmallTreeTriangles);
+  EXPECT_EQ(build_bvh(pos.data(), big.tris.size()).traversal_cost, 4.0f);
+  BvhBuildOptions two;
+  two.traversal_cost = 2.0f;
+  EXPECT_EQ(build_bvh(pos.data(), big.tris.size(), two).traversal_cost, 2.0f);
 }
 
 }  // namespace
