@@ -178,7 +178,10 @@ QFN RayPre ray_prepare(vec3 o, vec3 d) {
   r.kz = kz;
   r.sx = vget(d, kx) / dz;
   r.sy = vget(d, ky) / dz;
-  r.sz = 1.0f / dz;
+  /* 1 / dz is ray_safe_inv(dz) unless dz is tiny (a direction of length below
+   * about RAY_INV_SMALL: dz is its largest component). */
+  float ikz = kz == 0 ? r.ix : (kz == 1 ? r.iy : r.iz);
+  r.sz = dz < RAY_INV_SMALL && dz > -RAY_INV_SMALL ? 1.0f / dz : ikz;
   r.okx = vget(o, kx);
   r.oky = vget(o, ky);
   r.okz = vget(o, kz);
