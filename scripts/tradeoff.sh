@@ -29,7 +29,7 @@ mkdir -p "$OUT"
 
 # name | options (every setting a user chooses between)
 SETTINGS=(
-  "pt|--method pt --spp-per-pass 4"
+  "pt|--method pt"
   "std_bdd0|--method standard --bdd 0"
   "std_bdd1|--method standard --bdd 1"
   "std_bdd2|--method standard --bdd 2"
@@ -44,7 +44,7 @@ SETTINGS=(
   "std_bdd0_alpha0.5|--method standard --bdd 0 --alpha 0.5"
   "std_bdd0_alpha0.9|--method standard --bdd 0 --alpha 0.9"
   "std_bdd0_fastmath|--method standard --bdd 0 --fast-math"
-  "pt_fastmath|--method pt --spp-per-pass 4 --fast-math"
+  "pt_fastmath|--method pt --fast-math"
 )
 
 # Results of earlier runs for other scenes are kept (SCENES=... runs one at a time).

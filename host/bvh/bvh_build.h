@@ -64,8 +64,8 @@ struct FlatBvh {
 // BvhBuildOptions::traversal_cost is 0. Above kSmallTreeTriangles primitives
 // a 4-wide node visit costs about four triangle tests on PoCL: mostly the
 // cache miss on the node, while a leaf's triangles share their lines; cost 4
-// makes 3.4x fewer nodes than cost 1 and traces 1.2x faster on the 1.3 M-
-// triangle benchmark. A small tree stays in the L1 and L2 caches, where a
+// makes 3.4x fewer nodes than cost 1 and traces incoherent rays 1.2x faster
+// on the 1.3 M-triangle benchmark (camera rays alike). A small tree stays in the L1 and L2 caches, where a
 // node visit is cheap and a leaf's triangle tests are what cost: cost 1
 // splits the Cornell box's 32 triangles into 8 nodes (3 at cost 4), so that
 // a ray tests the walls it crosses, not most of the box (docs/bvh.md, "The SAH
