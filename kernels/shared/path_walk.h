@@ -70,14 +70,15 @@
 #define WALK_SAFETY 6   /* the path reached a safety bound of path_depth.h */
 
 /* The path tracer's throughput roulette (file comment): from this many
- * scattering events on, survival probability at most WALK_RR_QMAX. 3, not
- * Mitsuba's 5: the best worst case of 1, 2, 3 and 5 over both Cornell scenes
- * in a loaded sweep (scripts/bench-roulette.sh; docs/performance.md,
- * "Throughput roulette on"). No depth beat the albedo roulette (0 below) at
- * equal time on cornell_box there, and the quiet bench-peers of 2026-12-23
- * read no gain at depth 3 (pt / Mitsuba 2.47 and 2.48 against 2.48 and 2.35
- * off): to be decided by a quiet sweep. */
-#define WALK_RR_DEPTH 3
+ * scattering events on, survival probability at most WALK_RR_QMAX. 5, as
+ * Mitsuba's rr_depth: with the QMC camera samples (rng.h, their first
+ * RNG_QMC_DIMS numbers cover about three events) it gives the lower relMSE at
+ * equal time on both Cornell scenes, three seeds of 15 s each: cornell_box
+ * 0.78-0.82x depth 3's, cornell_glossy_ggx 0.91-0.93x (docs/performance.md,
+ * "The roulette's start depth with QMC"). Depth 3 was the best worst case of
+ * an earlier loaded sweep with independent samples (scripts/bench-roulette.sh,
+ * "Throughput roulette on"). */
+#define WALK_RR_DEPTH 5
 #define WALK_RR_QMAX 1.0f
 /* 1 (the default): the path tracer's camera paths use the throughput
  * roulette; 0: the albedo roulette like every other path (kept for
