@@ -178,16 +178,17 @@ QFN RayPre ray_prepare(vec3 o, vec3 d) {
   r.kz = kz;
   r.sx = vget(d, kx) / dz;
   r.sy = vget(d, ky) / dz;
-  /* 1 / dz is ray_safe_inv(dz) unless dz is tiny (a direction of length below
-   * about RAY_INV_SMALL: dz is its largest component). */
-  float ikz = kz == 0 ? r.ix : (kz == 1 ? r.iy : r.iz);
-  r.sz = dz < RAY_INV_SMALL && dz > -RAY_INV_SMALL ? 1.0f / dz : ikz;
+  /* The reciprocals above, permuted, instead of more divisions: ikx, iky are
+   * ray_safe_inv(d[kx]), ray_safe_inv(d[ky]), and 1 / dz is ray_safe_inv(dz)
+   * unless dz is tiny (a direction of length below about RAY_INV_SMALL: dz
+   * is its largest component). */
+  vec3 inv = v3(r.ix, r.iy, r.iz);
+  r.sz = dz < RAY_INV_SMALL && dz > -RAY_INV_SMALL ? 1.0f / dz : vget(inv, kz);
   r.okx = vget(o, kx);
   r.oky = vget(o, ky);
   r.okz = vget(o, kz);
-  /* ray_safe_inv(d[kx]), ray_safe_inv(d[ky]): the values above, not two more divisions. */
-  r.ikx = kx == 0 ? r.ix : (kx == 1 ? r.iy : r.iz);
-  r.iky = ky == 0 ? r.ix : (ky == 1 ? r.iy : r.iz);
+  r.ikx = vget(inv, kx);
+  r.iky = vget(inv, ky);
   return r;
 }
 

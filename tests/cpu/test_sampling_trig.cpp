@@ -30,6 +30,7 @@ TEST(SamplingTrig, TurnMatchesDoublePrecisionOnEveryDraw) {
     const float u = (float)i * (1.0f / 16777216.0f);
     float s, c;
     sincos_turn(u, &s, &c);
+    ASSERT_TRUE(std::isfinite(s) && std::isfinite(c)) << "u = " << u;  // std::max would skip a NaN
     const double a = 2.0 * M_PI * (double)u;
     worst_s = std::max(worst_s, std::fabs((double)s - std::sin(a)));
     worst_c = std::max(worst_c, std::fabs((double)c - std::cos(a)));
@@ -59,6 +60,7 @@ TEST(SamplingTrig, QuarterMatchesDoublePrecision) {
     const float x = lim * (float)i / (float)(1 << 19);
     float s, c;
     sincos_quarter(x, &s, &c);
+    ASSERT_TRUE(std::isfinite(s) && std::isfinite(c)) << "x = " << x;
     worst = std::max({worst, std::fabs((double)s - std::sin((double)x)), std::fabs((double)c - std::cos((double)x))});
   }
   EXPECT_LT(worst, 1.5e-7);
@@ -82,6 +84,7 @@ TEST(SamplingTrig, ConcentricDiscMatchesShirleyChiu) {
       const float u1 = std::min((float)j / 1024.0f, 1.0f - 1.0f / 16777216.0f);
       float r, c, s;
       sample_concentric_disc_polar(u0, u1, &r, &c, &s);
+      ASSERT_TRUE(std::isfinite(r) && std::isfinite(c) && std::isfinite(s)) << u0 << ", " << u1;
       ASSERT_GE(r, 0.0f);
       ASSERT_LE(r, 1.0f);
       ASSERT_NEAR((double)c * c + (double)s * s, 1.0, 5e-7);
