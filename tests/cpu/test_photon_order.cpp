@@ -64,7 +64,7 @@ TEST(CanonicalOrder, PermutationMatchesTheSortedRecords) {
   }
 }
 
-TEST(CanonicalOrder, TreeOfTheGatheredRecordsIsTheTreeOfTheSortedRecords) {
+TEST(CanonicalOrder, TreeBuiltThroughTheOrderIsTheTreeOfTheSortedRecords) {
   const int paths = 60000;
   const std::vector<Photon> ph = deposits(paths, 5u);
   CanonicalOrder order;
@@ -75,15 +75,13 @@ TEST(CanonicalOrder, TreeOfTheGatheredRecordsIsTheTreeOfTheSortedRecords) {
     // per tag after a stable grouping.
     std::vector<Photon> sorted = ph;
     canonical_photon_order(sorted);
-    std::vector<Photon> want((size_t)ph.size()), got((size_t)ph.size()), gathered;
+    std::vector<Photon> want((size_t)ph.size()), got((size_t)ph.size());
     if (bdd == 0) {
       builder.build(sorted, want);
-      order.gather(ph, gathered);
-      builder.build(gathered.data(), (long long)ph.size(), got.data(), PHOTON_TAG_MASK);
+      builder.build(ph.data(), order.order(), (long long)ph.size(), got.data(), PHOTON_TAG_MASK);
     } else {
       std::stable_sort(sorted.begin(), sorted.end(), [](const Photon& a, const Photon& b) { return a.tag < b.tag; });
       order.group_by_tag(ph);
-      order.gather(ph, gathered);
       for (int t = 0; t < 3; ++t) {
         std::vector<Photon> component, tree;
         for (const Photon& p : sorted)
@@ -91,8 +89,8 @@ TEST(CanonicalOrder, TreeOfTheGatheredRecordsIsTheTreeOfTheSortedRecords) {
         ASSERT_EQ((long long)component.size(), order.tag_start(t + 1) - order.tag_start(t)) << "tag " << t;
         builder.build(component, tree);
         std::copy(tree.begin(), tree.end(), want.begin() + order.tag_start(t));
-        builder.build(gathered.data() + order.tag_start(t), (long long)component.size(), got.data() + order.tag_start(t),
-                      PHOTON_TAG_MASK);
+        builder.build(ph.data(), order.order() + order.tag_start(t), (long long)component.size(),
+                      got.data() + order.tag_start(t), PHOTON_TAG_MASK);
       }
     }
     long long differ = 0;
