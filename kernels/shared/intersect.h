@@ -176,14 +176,17 @@ QFN RayPre ray_prepare(vec3 o, vec3 d) {
   r.kx = kx;
   r.ky = ky;
   r.kz = kz;
-  r.sx = vget(d, kx) / dz;
-  r.sy = vget(d, ky) / dz;
   /* The reciprocals above, permuted, instead of more divisions: ikx, iky are
    * ray_safe_inv(d[kx]), ray_safe_inv(d[ky]), and 1 / dz is ray_safe_inv(dz)
    * unless dz is tiny (a direction of length below about RAY_INV_SMALL: dz
    * is its largest component). */
   vec3 inv = v3(r.ix, r.iy, r.iz);
   r.sz = dz < RAY_INV_SMALL && dz > -RAY_INV_SMALL ? 1.0f / dz : vget(inv, kz);
+  /* The shear d[kx] / dz as d[kx] * (1 / dz): a ray's constants, so any
+   * rounding of them is the same for every triangle it meets (the shared
+   * edges still agree). */
+  r.sx = vget(d, kx) * r.sz;
+  r.sy = vget(d, ky) * r.sz;
   r.okx = vget(o, kx);
   r.oky = vget(o, ky);
   r.okz = vget(o, kz);
