@@ -398,10 +398,10 @@ long long KdTreeBuilder::scratch_bytes() const { return s_->capacity * bytes_per
 
 void KdTreeBuilder::build(const std::vector<Photon>& photons, std::vector<Photon>& tree) {
   tree.resize(photons.size());
-  build(photons.data(), nullptr, (long long)photons.size(), tree.data(), -1);
+  build(photons.data(), (long long)photons.size(), tree.data(), -1);
 }
 
-void KdTreeBuilder::build(const Photon* photons, const uint32_t* order, long long n, Photon* out, int tag_mask) {
+void KdTreeBuilder::build(const Photon* photons, long long n, Photon* out, int tag_mask) {
   if (n > INT_MAX) throw std::invalid_argument("build_photon_kdtree: more than INT_MAX photons");
   if (n == 0) return;
   s_->reserve(n);
@@ -414,7 +414,7 @@ void KdTreeBuilder::build(const Photon* photons, const uint32_t* order, long lon
   tbb::parallel_for(0LL, blocks, [&](long long k) {
     Box bb;
     for (long long i = k * kBlock, e = std::min(n, i + kBlock); i < e; ++i) {
-      const Photon& p = photons[order ? order[i] : i];
+      const Photon& p = photons[i];
       Key& key = keys[i];
       for (int a = 0; a < 3; ++a) {
         // A NaN has no place in an order (nth_element's strict weak order, the bins).
@@ -430,19 +430,13 @@ void KdTreeBuilder::build(const Photon* photons, const uint32_t* order, long lon
   Box all;
   for (const Box& bb : box) all.grow(bb);
   select_subtree(b, keys, s_->keys[1].get(), n, 0, all);
-  // A gather from all over the input: prefetched some nodes ahead (through
-  // `order`, whose entry is prefetched further ahead).
+  // A gather from all over the input: prefetched some nodes ahead.
   constexpr long long kAhead = 16;
   tbb::parallel_for(tbb::blocked_range<long long>(0, n, kBlock), [&](const tbb::blocked_range<long long>& r) {
     for (long long i = r.begin(); i < r.end(); ++i) {
-      if (order) {
-        if (i + 2 * kAhead < n) __builtin_prefetch(&order[b.node_photon[i + 2 * kAhead]]);
-        if (i + kAhead < n) __builtin_prefetch(&photons[order[b.node_photon[i + kAhead]]]);
-      } else if (i + kAhead < n) {
-        __builtin_prefetch(&photons[b.node_photon[i + kAhead]]);
-      }
+      if (i + kAhead < n) __builtin_prefetch(&photons[b.node_photon[i + kAhead]]);
       Photon& p = out[i];
-      p = photons[order ? order[b.node_photon[i]] : b.node_photon[i]];
+      p = photons[b.node_photon[i]];
       p.tag &= tag_mask;
       p.flags = b.node_axis[i];
     }

@@ -46,13 +46,10 @@ class KdTreeBuilder {
   ~KdTreeBuilder();
   // `tree` becomes the tree of `photons` (resized; its storage reused).
   void build(const std::vector<Photon>& photons, std::vector<Photon>& tree);
-  // out[0, n) becomes the tree of the records photons[order[0]], ...,
-  // photons[order[n - 1]] in that order (order null: photons[0, n)), each
-  // tag ANDed with `tag_mask`. A photon map passes its canonical order
-  // (photon_order.h) instead of moving the records into it first, and the
-  // event numbers they still carry in `tag` are masked off. out must not
-  // overlap the records.
-  void build(const Photon* photons, const uint32_t* order, long long n, Photon* out, int tag_mask);
+  // out[0, n) becomes the tree of photons[0, n), each tag ANDed with
+  // `tag_mask` (a photon map's records in canonical order still carry their
+  // event numbers there, photon_order.h).
+  void build(const Photon* photons, long long n, Photon* out, int tag_mask);
   // Scratch held now, and per photon of capacity (about 100 bytes).
   long long scratch_bytes() const;
   static long long bytes_per_photon();

@@ -160,18 +160,16 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
     order_.group_by_tag(photons_);
     for (int t = 0; t < 4; ++t) tag_start_[t] = order_.tag_start(t);
   }
+  order_.gather(photons_, tree_);
   c.order_s = seconds_since(t);
-  // The build reads the records through the order (nearly sequential) and
-  // writes the tree to tree_, which then becomes photons_.
-  tree_.resize((size_t)stored);
+  photons_.resize((size_t)stored);
   if (opt_.bdd == 0) {
-    builder_.build(photons_.data(), order_.order(), stored, tree_.data(), PHOTON_TAG_MASK);
+    builder_.build(tree_.data(), stored, photons_.data(), PHOTON_TAG_MASK);
   } else {
     for (int t = 0; t < 3; ++t)
-      builder_.build(photons_.data(), order_.order() + tag_start_[t], tag_start_[t + 1] - tag_start_[t],
-                     tree_.data() + tag_start_[t], PHOTON_TAG_MASK);
+      builder_.build(tree_.data() + tag_start_[t], tag_start_[t + 1] - tag_start_[t], photons_.data() + tag_start_[t],
+                     PHOTON_TAG_MASK);
   }
-  photons_.swap(tree_);
   c.build_s = seconds_since(t);
   if (!photons_.empty()) q.enqueueWriteBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
   c.upload_s = seconds_since(t);

@@ -58,7 +58,7 @@ void JobProgress::header(const Scene& scene, const Renderer& r, const ClContext&
     if (const PhotonMap* pm = r.photon_map())
       std::fprintf(stderr, "stats: photon map: %zu bytes per photon record, %zu bytes per kd node (the tree is the "
                    "record array, no child links); device buffer %lld photons (%.2f MiB); host build scratch "
-                   "%lld bytes per photon (kd build %lld, canonical order %lld, the tree's second buffer %zu) and %lld per "
+                   "%lld bytes per photon (kd build %lld, canonical order %lld, the ordered records %zu) and %lld per "
                    "emitted path, kept between passes\n",
                    sizeof(Photon), sizeof(Photon), pm->capacity(), pm->capacity() * (double)sizeof(Photon) / 1048576.0,
                    KdTreeBuilder::bytes_per_photon() + CanonicalOrder::kBytesPerPhoton + (long long)sizeof(Photon),

@@ -64,7 +64,7 @@ TEST(CanonicalOrder, PermutationMatchesTheSortedRecords) {
   }
 }
 
-TEST(CanonicalOrder, TreeBuiltThroughTheOrderIsTheTreeOfTheSortedRecords) {
+TEST(CanonicalOrder, TreeOfTheGatheredRecordsIsTheTreeOfTheSortedRecords) {
   const int paths = 60000;
   const std::vector<Photon> ph = deposits(paths, 5u);
   CanonicalOrder order;
@@ -75,13 +75,15 @@ TEST(CanonicalOrder, TreeBuiltThroughTheOrderIsTheTreeOfTheSortedRecords) {
     // per tag after a stable grouping.
     std::vector<Photon> sorted = ph;
     canonical_photon_order(sorted);
-    std::vector<Photon> want((size_t)ph.size()), got((size_t)ph.size());
+    std::vector<Photon> want((size_t)ph.size()), got((size_t)ph.size()), gathered;
     if (bdd == 0) {
       builder.build(sorted, want);
-      builder.build(ph.data(), order.order(), (long long)ph.size(), got.data(), PHOTON_TAG_MASK);
+      order.gather(ph, gathered);
+      builder.build(gathered.data(), (long long)ph.size(), got.data(), PHOTON_TAG_MASK);
     } else {
       std::stable_sort(sorted.begin(), sorted.end(), [](const Photon& a, const Photon& b) { return a.tag < b.tag; });
       order.group_by_tag(ph);
+      order.gather(ph, gathered);
       for (int t = 0; t < 3; ++t) {
         std::vector<Photon> component, tree;
         for (const Photon& p : sorted)
@@ -89,8 +91,8 @@ TEST(CanonicalOrder, TreeBuiltThroughTheOrderIsTheTreeOfTheSortedRecords) {
         ASSERT_EQ((long long)component.size(), order.tag_start(t + 1) - order.tag_start(t)) << "tag " << t;
         builder.build(component, tree);
         std::copy(tree.begin(), tree.end(), want.begin() + order.tag_start(t));
-        builder.build(ph.data(), order.order() + order.tag_start(t), (long long)component.size(),
-                      got.data() + order.tag_start(t), PHOTON_TAG_MASK);
+        builder.build(gathered.data() + order.tag_start(t), (long long)component.size(), got.data() + order.tag_start(t),
+                      PHOTON_TAG_MASK);
       }
     }
     long long differ = 0;
