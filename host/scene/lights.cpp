@@ -248,13 +248,7 @@ void finish_lights(Scene& scene) {
       throw std::logic_error("finish_lights: the environment light must be the last light (lights.h)");
     total += l.power;
   }
-  double run = 0.0;
-  for (size_t i = 0; i < scene.lights.size(); ++i) {
-    Light& l = scene.lights[i];
-    run += l.power;
-    l.select_pdf = float(l.power / total);
-    l.select_cdf = i + 1 == scene.lights.size() ? 1.0f : float(run / total);
-  }
+  for (Light& l : scene.lights) l.select_pdf = float(l.power / total);
   std::vector<double> power(scene.lights.size());
   for (size_t i = 0; i < power.size(); ++i) power[i] = scene.lights[i].power;
   std::vector<float> keep;

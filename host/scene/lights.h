@@ -51,9 +51,9 @@ Light environment_light(vec3 radiance);
 // The "lights" block: point, spot, directional and environment lights.
 void parse_lights(const JNode& lights, Scene& scene);
 
-// Once the bounds are known: directional power, then select_pdf / select_cdf
-// of every light (proportional to power; the last cdf is exactly 1) and the
-// alias table the kernels sample from (Light.alias_q, Light.alias).
+// Once the bounds are known: directional power, then select_pdf of every
+// light (proportional to power) and the alias table the kernels sample from
+// (Light.alias_q, Light.alias).
 void finish_lights(Scene& scene);
 
 // Vose's alias table of `weight` (not all zero): slot i keeps i with

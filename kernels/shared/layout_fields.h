@@ -27,7 +27,7 @@
   QL_FIELD(Medium, phase) QL_FIELD(Medium, sigma_t) \
   QL_SIZE(Light) QL_FIELD(Light, kind) QL_FIELD(Light, first_tri) QL_FIELD(Light, tri_count) \
   QL_FIELD(Light, flags) QL_FIELD(Light, value) QL_FIELD(Light, power) QL_FIELD(Light, pos) \
-  QL_FIELD(Light, area) QL_FIELD(Light, select_cdf) QL_FIELD(Light, select_pdf) \
+  QL_FIELD(Light, area) QL_FIELD(Light, select_pdf) \
   QL_FIELD(Light, cos_cutoff) QL_FIELD(Light, cutoff) QL_FIELD(Light, dir) QL_FIELD(Light, inv_transition) \
   QL_FIELD(Light, radius) QL_FIELD(Light, prim) QL_FIELD(Light, alias_q) QL_FIELD(Light, alias) \
   QL_SIZE(EmitTri) QL_FIELD(EmitTri, p0) QL_FIELD(EmitTri, light) QL_FIELD(EmitTri, e1) QL_FIELD(EmitTri, cdf) \

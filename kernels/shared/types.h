@@ -234,9 +234,7 @@ typedef struct {
   float power;  /* total emitted power (luminance-weighted), for selection */
   float pos[3];
   float area;
-  float select_cdf; /* cumulative selection probability, last light = 1; no kernel reads it since
-                      * light_select took the alias table (alias_q, alias): drop it with the next layout change */
-  float select_pdf;
+  float select_pdf; /* selection probability, power / total (light_select draws by the alias table below) */
   float cos_cutoff;     /* spot: cosine of the cutoff angle */
   float cutoff;         /* spot: cutoff angle (radians) */
   float dir[3];         /* spot: unit axis */
@@ -376,7 +374,7 @@ QSTATIC_ASSERT(trishade_size, sizeof(TriShade) == 80);
 QSTATIC_ASSERT(material_size, sizeof(Material) == 144);
 QSTATIC_ASSERT(texinfo_size, sizeof(TextureInfo) == 16);
 QSTATIC_ASSERT(medium_size, sizeof(Medium) == 48);
-QSTATIC_ASSERT(light_size, sizeof(Light) == 96);
+QSTATIC_ASSERT(light_size, sizeof(Light) == 92);
 QSTATIC_ASSERT(emittri_size, sizeof(EmitTri) == 48);
 QSTATIC_ASSERT(params_size, sizeof(RenderParams) == 176);
 QSTATIC_ASSERT(photon_size, sizeof(Photon) == 48);

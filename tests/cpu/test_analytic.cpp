@@ -412,7 +412,7 @@ Light sphere_light(vec3 c, float r, vec3 L, int flags = 0) {
   l.pos[0] = c.x, l.pos[1] = c.y, l.pos[2] = c.z;
   l.radius = r;
   l.area = float(4.0 * M_PI * double(r) * r);
-  l.select_pdf = l.select_cdf = 1.0f;
+  l.select_pdf = 1.0f;
   return l;
 }
 
@@ -576,7 +576,7 @@ TEST(DiskLight, IrradianceOnAxis) {
   l.dir[0] = n.x, l.dir[1] = n.y, l.dir[2] = n.z;
   l.radius = R;
   l.area = float(M_PI * R * R);
-  l.select_pdf = l.select_cdf = 1.0f;
+  l.select_pdf = 1.0f;
   OneLight one(l);
   std::mt19937 g(chi2::seed(89));
   std::uniform_real_distribution<float> u01(0.0f, 1.0f);

@@ -80,7 +80,7 @@ struct AreaScene {
     double run = 0;
     for (size_t i = 0; i < emit.size(); ++i) emit[i].cdf = i + 1 == emit.size() ? 1.0f : float((run += emit[i].area) / total);
     light.area = float(total);
-    light.select_pdf = light.select_cdf = 1.0f;
+    light.select_pdf = 1.0f;
     light.alias_q = 1.0f;
     std::memset(&params, 0, sizeof params);
     params.light_count = 1;

@@ -61,7 +61,6 @@ struct OneLight {
     params.light_count = 1;
     params.scene_radius = radius;
     light.select_pdf = 1.0f;
-    light.select_cdf = 1.0f;
     std::memset(&view, 0, sizeof view);
     view.lights = &light;
     view.p = &params;

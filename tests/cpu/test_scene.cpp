@@ -97,7 +97,9 @@ TEST(SceneFiles, EveryShippedSceneLoads) {
     EXPECT_GT(s.triangle_count(), 0u);
     EXPECT_FALSE(s.lights.empty());
     EXPECT_EQ(s.tri_pos.size(), 9 * s.shade.size());
-    EXPECT_EQ(s.lights.back().select_cdf, 1.0f);
+    double pdf_sum = 0.0;
+    for (const Light& l : s.lights) pdf_sum += l.select_pdf;
+    EXPECT_NEAR(pdf_sum, 1.0, 1e-6);
     for (const TriShade& t : s.shade) {
       EXPECT_GE(t.material, 0);
       EXPECT_LT(t.material, int(s.materials.size()));
@@ -125,7 +127,6 @@ TEST(SceneFiles, CornellBox) {
   const double lum = 0.2126 * 17 + 0.7152 * 12 + 0.0722 * 4;
   EXPECT_NEAR(l.power, M_PI * 0.130 * 0.105 * lum, 1e-5);
   EXPECT_EQ(l.select_pdf, 1.0f);
-  EXPECT_EQ(l.select_cdf, 1.0f);
   ASSERT_EQ(s.emit_tris.size(), 2u);
   EXPECT_NEAR(s.emit_tris[0].cdf, 0.5f, 1e-6f);
   EXPECT_EQ(s.emit_tris[1].cdf, 1.0f);
@@ -206,14 +207,9 @@ TEST(SceneLights, SelectionByPower) {
   const double r2 = 1.0 + 1.0 + 1.0;  // half-diagonal of the [-1,1]x[0,2]x[-1,1] bounds, squared
   EXPECT_NEAR(s.lights[2].power, M_PI * r2 * 3.0, 1e-3);
   EXPECT_NEAR(s.lights[2].pos[1], -1.0f, 1e-6f);  // unit direction of travel
-  double total = 0, run = 0;
+  double total = 0;
   for (const Light& l : s.lights) total += l.power;
-  for (const Light& l : s.lights) {
-    run += l.power;
-    EXPECT_NEAR(l.select_pdf, l.power / total, 1e-6);
-    EXPECT_NEAR(l.select_cdf, run / total, 1e-6);
-  }
-  EXPECT_EQ(s.lights.back().select_cdf, 1.0f);
+  for (const Light& l : s.lights) EXPECT_NEAR(l.select_pdf, l.power / total, 1e-6);
   EXPECT_EQ(s.features, uint32_t(FEAT_POINT_LIGHT | FEAT_DIRECTIONAL_LIGHT));
 }
 
