@@ -24,6 +24,9 @@
 #   SCENES="cornell_box cornell_glossy_ggx"   scenes/<name>.json
 #   REF_TIME=200     seconds of Quasar path tracing for each reference
 #   SEED=1           seed of the timed runs (the references use 901 and 902)
+#   ROUNDS=1         rounds of the timed runs, interleaved (Quasar pt, photons, Mitsuba, Quasar pt, ...),
+#                    round k with seed SEED + k; the ratio is of each run's median relMSE over the
+#                    rounds, so that a machine whose speed moves from minute to minute moves both sides
 #   SPP              (unset) equal-spp mode, above; a multiple of MI_CHUNK
 #   MI_CHUNK=16      samples per pixel per mi.render call
 #   MITSUBA_VENV     the virtual environment with Mitsuba 3.9.1 (default .venv-bench, installed if missing)
@@ -45,6 +48,7 @@ done
 SCENES="${SCENES:-cornell_box cornell_glossy_ggx}"
 REF_TIME="${REF_TIME:-200}"
 SEED="${SEED:-1}"
+ROUNDS="${ROUNDS:-1}"
 MI_CHUNK="${MI_CHUNK:-16}"
 # 16 samples a pass: the path tracer's quasi-Monte Carlo net is a pass (docs/performance.md).
 PT_OPTS="${PT_OPTS:---method pt --spp-per-pass 16}"
@@ -143,31 +147,42 @@ for scene in $SCENES; do
     "$Q" render "$json" $opts --spp 1 --out "$dir/warm_up.exr" --quiet
   done
 
-  # The timed runs.
+  # The timed runs, ROUNDS rounds of them interleaved (round 0's files keep the plain names).
+  declare -A RELS=()
+  for ((round = 0; round < ROUNDS; ++round)); do
+  seed=$((SEED + round))
+  sfx="${round#0}"
+  sfx="${sfx:+.r$sfx}"
   for run in $RUNS; do
-    img="$dir/$run.exr"
+    img="$dir/$run$sfx.exr"
     t0="$(now)"
     case "$run" in
       quasar_pt | quasar_photons)
         if [ "$run" = quasar_pt ]; then opts="$PT_OPTS"; else opts="$PHOTON_OPTS"; fi
         # shellcheck disable=SC2086
-        "$Q" render "$json" $opts "${BUDGET[@]}" --seed "$SEED" --out "$img" --log json --quiet > "$dir/$run.log"
+        "$Q" render "$json" $opts "${BUDGET[@]}" --seed "$seed" --out "$img" --log json --quiet > "$dir/$run$sfx.log"
         wall="$($PY3 -c "print($(now) - $t0)")"
-        set -- $(quasar_log "$dir/$run.log")
+        set -- $(quasar_log "$dir/$run$sfx.log")
         secs="$1" spp="$2" jit=""
         ;;
       mitsuba_path)
-        "${MI[@]}" render "$dir/mitsuba/scene.xml" "${BUDGET[@]}" --chunk "$MI_CHUNK" --seed "$SEED" --out "$img" \
-          > "$dir/$run.json"
+        "${MI[@]}" render "$dir/mitsuba/scene.xml" "${BUDGET[@]}" --chunk "$MI_CHUNK" --seed "$seed" --out "$img" \
+          > "$dir/$run$sfx.json"
         wall="$($PY3 -c "print($(now) - $t0)")"
-        secs="$(field "$dir/$run.json" seconds)" spp="$(field "$dir/$run.json" spp)" jit="$(field "$dir/$run.json" jit_s)"
+        secs="$(field "$dir/$run$sfx.json" seconds)" spp="$(field "$dir/$run$sfx.json" spp)"
+        jit="$(field "$dir/$run$sfx.json" jit_s)"
         ;;
     esac
     set -- $(compare "$img" "$ref")
     rel="$1" mean="$2" mref="$3"
     echo "$(date -u +%FT%TZ),$scene,$run,$T,$secs,$wall,$spp,$rel,$mean,$mref,$refnoise,$jit" >> "$CSV"
     ROWS+=("$scene $run $spp $secs $wall $rel $mean $mref")
-    REL[$run]="$rel"
+    RELS[$run]+=" $rel"
+  done
+  done
+  for run in $RUNS; do
+    # shellcheck disable=SC2086
+    REL[$run]="$($PY3 -c 'import statistics, sys; print(statistics.median(map(float, sys.argv[1:])))' ${RELS[$run]})"
   done
   # The ratio as measured, and with the reference's own noise taken out of both relMSEs (when
   # that noise is under 90 % of Mitsuba's relMSE, so that the difference means something).
@@ -219,7 +234,8 @@ for r in "${ROWS[@]}"; do
   set -- $r
   printf "%-20s %-16s %8s %9.2f %8.2f %11.4g %11.6g %11.6g\n" "$1" "$2" "$3" "$4" "$5" "$6" "$7" "$8"
 done
-echo "(quasar_pt: $PT_OPTS; quasar_photons: $PHOTON_OPTS; mitsuba_path: llvm_ad_rgb, path, $MI_CHUNK spp a call, seed $SEED;"
+echo "(quasar_pt: $PT_OPTS; quasar_photons: $PHOTON_OPTS; mitsuba_path: llvm_ad_rgb, path, $MI_CHUNK spp a call;"
+echo " $ROUNDS round(s) of the three, interleaved, round k with seed $SEED + k;"
 echo " seconds: each renderer's own clock, Quasar's from its start and Mitsuba's from before loading the scene;"
 echo " wall_s: the whole process, Mitsuba's including Python's import of mitsuba)"
 echo
@@ -239,7 +255,7 @@ if [ -n "$SPP" ]; then
   echo "${line%;}"
   line="ratio relMSE(Quasar pt) / relMSE(Mitsuba path), $SPP spp:"
 else
-  line="ratio relMSE(Quasar pt) / relMSE(Mitsuba path), T = $T s:"
+  line="ratio relMSE(Quasar pt) / relMSE(Mitsuba path), T = $T s$([ "$ROUNDS" -gt 1 ] && echo ", medians of $ROUNDS interleaved rounds"):"
 fi
 for scene in $SCENES; do line+=" $scene ${RATIO[$scene]};"; done
 echo "${line%;}"
