@@ -88,9 +88,7 @@ typedef struct {
 typedef struct {
   vec3 wi;
   vec3 weight;
-  float pdf;     /* of wi within the chosen part */
-  float pdf_mix; /* bsdf_pdf(wo, wi) over the sampled parts when the chosen part is the only
-                    non-specular one that can be chosen (then p * pdf), else -1 (bsdf_sampled_pdf) */
+  float pdf;
   int part;
 } BsdfSample;
 
@@ -507,7 +505,6 @@ QFN float bsdf_radiance_scale(const Bsdf* b, vec3 wo, vec3 wi) {
  * wi.z against wo.z. */
 QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int parts, BsdfSample* s) {
   int diel = b->spec_kind == SPEC_DIELECTRIC;
-  s->pdf_mix = -1.0f;
   if (!diel && !(wo.z > 0.0f)) return 0;
   float a_d = (parts & PART_DIFFUSE) ? bsdf_part_albedo_at(b, PART_DIFFUSE, wo) : 0.0f;
   float a_l = (parts & PART_LOBE) ? bsdf_part_albedo_at(b, PART_LOBE, wo) : 0.0f;
@@ -529,7 +526,6 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
     if (!(wi.z > 0.0f)) return 0;
     s->wi = wi;
     s->pdf = wi.z * Q_INV_PI;
-    if (!(a_l > 0.0f)) s->pdf_mix = p * s->pdf;
     s->weight = vscale(b->kd, 1.0f / p); /* (kd/pi) cos / (p cos/pi) */
 #if QF_MICROFACET
     if (b->mf_kind == MF_PLASTIC) s->weight = vscale(plastic_diffuse_eval(b, wo, wi), M_PI_F / p);
@@ -551,7 +547,6 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
       if (!(om > 0.0f) || !(wi.z > 0.0f)) return 0; /* below the surface: weight 0 */
       s->wi = wi;
       s->pdf = 0.25f * ggx_d(m, b->ax, b->ay) * ggx_g1_over_cos(wo, m, b->ax, b->ay);
-      if (!(a_d > 0.0f)) s->pdf_mix = p * s->pdf;
       s->weight = vscale(vmul(b->ks, bsdf_surface_fresnel(b, om)), ggx_g1(wi, m, b->ax, b->ay) / p);
       s->part = PART_LOBE;
       return 1;
@@ -573,7 +568,6 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
     if (!(wi.z > 0.0f)) return 0; /* below the surface: weight 0 */
     s->wi = wi;
     s->pdf = (n + 1.0f) * Q_INV_2PI * lobe_cos_pow(n, om);
-    if (!(a_d > 0.0f)) s->pdf_mix = p * s->pdf;
     /* f cos / (p pdf): the cos^n factors cancel analytically, which keeps the
      * weight exact even where cos^n underflows in the tail. */
     s->weight = vscale(b->ks, (n + 2.0f) / (n + 1.0f) * wi.z / p);
@@ -618,14 +612,6 @@ QFN int bsdf_sample(const Bsdf* b, vec3 wo, float u0, float u1, float u2, int pa
     return 1;
   }
   return 0; /* absorbed */
-}
-
-/* bsdf_pdf(b, wo, s->wi, parts) of a non-specular sample s that
- * bsdf_sample(b, wo, ..., parts, s) drew: the sample's own p * pdf when its
- * part was the only non-specular one to choose from (a matte wall, a
- * conductor), else the sum over the parts. */
-QFN float bsdf_sampled_pdf(const Bsdf* b, vec3 wo, const BsdfSample* s, int parts) {
-  return s->pdf_mix >= 0.0f ? s->pdf_mix : bsdf_pdf(b, wo, s->wi, parts);
 }
 
 #endif

@@ -283,7 +283,7 @@ QFN int pt_vertex(const SceneView* s, PtEstimate* e, PathState* w, PathVertex* v
       e->spec_run = 0;
     }
     /* MIS needs the pdf of the whole sampling strategy (all parts). */
-    e->last_pdf = v->bs.part == PART_SPEC ? 0.0f : bsdf_sampled_pdf(&v->b, v->wo_l, &v->bs, walk_parts(w));
+    e->last_pdf = v->bs.part == PART_SPEC ? 0.0f : bsdf_pdf(&v->b, v->wo_l, v->bs.wi, walk_parts(w));
   }
   e->last_p = v->p;
   return 1;

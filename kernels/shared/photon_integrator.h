@@ -321,7 +321,7 @@ QFN int photon_camera_sample(const SceneView* s, QG const Photon* ph, vec3 o, ve
     }
     /* Scatter: S, Fs or Fd chosen by albedo; Fd spends one unit of BDD. */
     if (!walk_scatter(s, &w, &v, rng)) break;
-    if (v.bs.part & mis_parts) mis_pdf = bsdf_sampled_pdf(&v.b, v.wo_l, &v.bs, walk_parts(&w));
+    if (v.bs.part & mis_parts) mis_pdf = bsdf_pdf(&v.b, v.wo_l, v.bs.wi, walk_parts(&w));
     if (v.bs.part != PART_SPEC && !(v.bs.part & fs_parts)) {
       nd += 1;
       if (nd > p->bdd) {

@@ -125,11 +125,6 @@ TEST(Bsdf, SampledPdfAndWeightMatchEval) {
         for (int k = PART_DIFFUSE; k <= PART_LOBE; k <<= 1)
           if (parts & k) mix += bsdf_part_prob(&b, k, parts) * bsdf_pdf(&b, wo, s.wi, k) / bsdf_part_albedo(&b, k);
         ASSERT_NEAR(bsdf_pdf(&b, wo, s.wi, parts), mix, 1e-5 * mix);
-        // bsdf_sampled_pdf: the sample's own P_k pdf_k when k was the only
-        // non-specular part to choose (here: one part requested), else bsdf_pdf.
-        ASSERT_EQ(s.pdf_mix >= 0.0f, (parts & PART_NONSPEC) != PART_NONSPEC) << "parts " << parts;
-        const double full = bsdf_pdf(&b, wo, s.wi, parts);
-        ASSERT_NEAR(bsdf_sampled_pdf(&b, wo, &s, parts), full, tol * full) << "n = " << n << " parts " << parts;
       }
       if (parts == PART_LOBE) std::printf("[pdf] n = %-8g max |pdf err| / tol = %.3f\n", n, max_rel);
     }

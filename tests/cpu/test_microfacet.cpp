@@ -181,10 +181,6 @@ TEST(Microfacet, SampledPdfAndWeightMatchEval) {
       double want[3] = {f.x * s.wi.z / (a * pdf), f.y * s.wi.z / (a * pdf), f.z * s.wi.z / (a * pdf)};
       double got[3] = {s.weight.x, s.weight.y, s.weight.z};
       for (int c = 0; c < 3; ++c) ASSERT_NEAR(got[c], want[c], 2.0 * tol * want[c] + 1e-30) << "channel " << c;
-      // A conductor has one non-specular part: the sample carries its mixture pdf.
-      ASSERT_GE(s.pdf_mix, 0.0f);
-      const double full = bsdf_pdf(&b, wo, s.wi, PART_NONSPEC);
-      ASSERT_NEAR(bsdf_sampled_pdf(&b, wo, &s, PART_NONSPEC), full, tol * full) << "alpha " << cs.ax << " " << cs.ay;
     }
     EXPECT_GT(n, 5000);
     std::printf("[pdf] ggx ax = %-6g ay = %-6g max |pdf err| / tol = %.3f\n", cs.ax, cs.ay, max_rel);
