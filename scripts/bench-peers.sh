@@ -49,6 +49,7 @@ SCENES="${SCENES:-cornell_box cornell_glossy_ggx}"
 REF_TIME="${REF_TIME:-200}"
 SEED="${SEED:-1}"
 ROUNDS="${ROUNDS:-1}"
+[[ "$ROUNDS" =~ ^[1-9][0-9]*$ ]] || { echo "bench-peers: ROUNDS=$ROUNDS: a positive integer, please" >&2; exit 2; }
 MI_CHUNK="${MI_CHUNK:-16}"
 # 16 samples a pass: the path tracer's quasi-Monte Carlo net is a pass (docs/performance.md).
 PT_OPTS="${PT_OPTS:---method pt --spp-per-pass 16}"
