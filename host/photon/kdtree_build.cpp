@@ -6,6 +6,7 @@
 #include <tbb/parallel_invoke.h>
 
 #include <algorithm>
+#include <atomic>
 #include <cfloat>
 #include <climits>
 #include <cmath>
@@ -18,6 +19,10 @@
 
 #include <sys/mman.h>
 
+#if defined(__x86_64__)
+#include <immintrin.h>
+#endif
+
 namespace quasar {
 namespace {
 
@@ -25,8 +30,6 @@ namespace {
 constexpr long long kParallelGrain = 1 << 15;
 // Subtrees at least this large also split their node's partition between tasks.
 constexpr long long kParallelPartition = 1 << 17;
-// Subtrees at most this large are built by nth_element (small_subtree).
-constexpr long long kSmallSubtree = 8;
 // Photons per block of the parallel loops and of a large node's histograms.
 constexpr long long kBlock = 1 << 16;
 
@@ -153,7 +156,6 @@ uint64_t order_key(const Key& k, int axis) {
 // keys[0, n) sorted on `axis` for n <= kRankSort, by counting each key's
 // rank (n * n comparisons of order_key, no branch).
 constexpr long long kRankSort = 32;
-static_assert(kSmallSubtree <= kRankSort, "small_subtree sorts by rank_sort");
 void rank_sort(Key* keys, long long n, int axis) {
   uint64_t o[kRankSort];
   Key copy[kRankSort];
@@ -172,6 +174,9 @@ void rank_sort(Key* keys, long long n, int axis) {
 // kSmallSubtree: each node sorts its keys on its widest axis by counting
 // each key's rank (n * n comparisons of order_key, no branch), so its
 // median is keys[m] and its children's keys are the two sides.
+constexpr long long kSmallSubtree = 8;
+static_assert(kSmallSubtree <= kRankSort, "small_subtree sorts by rank_sort");
+
 void small_subtree(const SelectBuild& b, Key* keys, long long n, long long node) {
   while (n > 1) {
     const int axis = widest_axis(bounds(keys, n));
@@ -188,6 +193,229 @@ void small_subtree(const SelectBuild& b, Key* keys, long long n, long long node)
     b.node_photon[node] = keys[0].idx;
     b.node_axis[node] = 0;
   }
+}
+
+// ---- Subtrees in cache: three presorted orders -----------------------------
+//
+// A subtree of at most kPresorted keys (its keys and orders about L2's size;
+// 2^15 measured best of 2^14, 2^15 and 2^16)
+// sorts its keys once on each axis by (coordinate, index); every node of it
+// then reads its median at rank m of its own axis's order, its children's
+// tight bounds at the ends of their ranges of the three orders, and splits
+// the other two orders by one stable pass each (a side flag a key). The
+// ranges of one node are the same in the three orders, so nothing is
+// searched and nothing is compared below the subtree's root.
+constexpr long long kPresorted = 1 << 15;
+static_assert(kPresorted <= 65536, "the orders hold 16-bit local indices");
+
+// The monotone bits of order_key without the index: 11-bit digits, so a
+// sort takes at most three passes (fewer where a digit is one value for all).
+constexpr int kDigit = 11;
+constexpr int kDigits = 3;
+constexpr uint32_t kDigitMask = (1u << kDigit) - 1;
+
+struct PresortScratch {
+  std::vector<uint64_t> sort[2];  // (monotone coordinate << 32) | local index
+  std::vector<uint16_t> order[2][3];  // two buffers of the three orders
+  std::vector<uint8_t> side;          // 0 left, 1 right, 2 the median
+  std::vector<uint16_t> tmp[2];       // a split's two sides (8 lanes of slack)
+  std::vector<uint32_t> hist;         // kDigits histograms
+  void reserve(long long n) {
+    if ((long long)side.size() >= n) return;
+    for (auto& v : tmp) v.resize((size_t)n + 8);
+    for (auto& v : sort) v.resize((size_t)n);
+    for (auto& buf : order)
+      for (auto& v : buf) v.resize((size_t)n);
+    side.resize((size_t)n);
+    hist.resize((size_t)kDigits << kDigit);
+  }
+};
+
+// One stable LSD radix pass set over the 32 bits above each element's low
+// word: a[0, n) sorted by them (equal ones keep their order), t[0, n) the
+// other buffer; returns the buffer that holds the result.
+uint64_t* radix_high32(uint64_t* a, uint64_t* t, long long n, uint32_t* h) {
+  std::fill(h, h + ((size_t)kDigits << kDigit), 0u);
+  for (long long i = 0; i < n; ++i) {
+    const uint32_t u = (uint32_t)(a[i] >> 32);
+    for (int d = 0; d < kDigits; ++d) ++h[((size_t)d << kDigit) + ((u >> (d * kDigit)) & kDigitMask)];
+  }
+  for (int d = 0; d < kDigits; ++d) {
+    uint32_t* hd = h + ((size_t)d << kDigit);
+    const int shift = 32 + d * kDigit;
+    if (hd[(a[0] >> shift) & kDigitMask] == (uint32_t)n) continue;  // one value of this digit: the identity
+    uint32_t sum = 0;
+    for (uint32_t j = 0; j <= kDigitMask; ++j) {
+      const uint32_t c = hd[j];
+      hd[j] = sum;
+      sum += c;
+    }
+    for (long long i = 0; i < n; ++i) t[hd[(a[i] >> shift) & kDigitMask]++] = a[i];
+    std::swap(a, t);
+  }
+  return a;
+}
+
+// order[0][axis][0, n) becomes keys[0, n)'s local indices in the order
+// (coordinate, index) on each axis: the local indices sorted by index first
+// (the buffer's order is not the index's: the median bins above permuted
+// some keys), then by each axis's monotone coordinate bits, stably.
+void presort(PresortScratch& s, const Key* keys, long long n) {
+  uint64_t* a = s.sort[0].data();
+  uint64_t* t = s.sort[1].data();
+  uint32_t* h = s.hist.data();
+  bool by_index = true;
+  for (long long i = 0; i < n; ++i) {
+    a[i] = (uint64_t)keys[i].idx << 32 | (uint64_t)i;
+    by_index = by_index && (i == 0 || keys[i - 1].idx < keys[i].idx);
+  }
+  const uint64_t* p = by_index ? a : radix_high32(a, t, n, h);
+  std::vector<uint16_t>& by_idx = s.order[1][0];  // free until the orders are split
+  for (long long i = 0; i < n; ++i) by_idx[(size_t)i] = (uint16_t)p[i];
+  for (int axis = 0; axis < 3; ++axis) {
+    for (long long i = 0; i < n; ++i) {
+      const uint16_t j = by_idx[(size_t)i];
+      a[i] = (order_key(keys[j], axis) & 0xffffffff00000000ull) | j;
+    }
+    const uint64_t* r = radix_high32(a, t, n, h);
+    uint16_t* o = s.order[0][axis].data();
+    for (long long i = 0; i < n; ++i) o[i] = (uint16_t)r[i];
+  }
+}
+
+// y[0, m) becomes the keys of x[0, n) of side 0 and y[m + 1, n) those of
+// side 1, each side in x's order; the one key of side 2 (the median) is left
+// out. Scalar: branch-free, the median's side bit taken as the left's, then
+// moved out of the left side (which keeps its order).
+void split_order_scalar(const uint16_t* x, uint16_t* y, long long n, long long m, const uint8_t* side) {
+  long long l = 0, r = m + 1, at_med = 0;
+  for (long long i = 0; i < n; ++i) {
+    const uint16_t v = x[i];
+    const long long sd = side[v], is_med = sd >> 1, rt = sd & 1;  // masks, not `rt ? r : l`: GCC makes that a branch
+    at_med |= l & -is_med;
+    y[(l & (rt - 1)) | (r & -rt)] = v;
+    l += rt ^ 1;
+    r += rt;
+  }
+  std::memmove(y + at_med, y + at_med + 1, (size_t)(m - at_med) * sizeof(uint16_t));
+}
+
+#if defined(__x86_64__) && defined(__GNUC__)
+// Eight lanes at a time (SSSE3): the sides of eight keys as two bit masks,
+// each side's lanes compressed to the front by pshufb with a table of the
+// 256 masks, stored whole (8 lanes of slack in the two buffers) and the
+// cursor moved by the popcount; then both sides copied into y.
+struct CompressTable {
+  alignas(16) uint8_t ctrl[256][16];
+  CompressTable() {
+    for (int mask = 0; mask < 256; ++mask) {
+      int k = 0;
+      for (int j = 0; j < 8; ++j)
+        if (mask >> j & 1) {
+          ctrl[mask][2 * k] = (uint8_t)(2 * j);
+          ctrl[mask][2 * k + 1] = (uint8_t)(2 * j + 1);
+          ++k;
+        }
+      for (; k < 8; ++k) ctrl[mask][2 * k] = ctrl[mask][2 * k + 1] = 0x80;
+    }
+  }
+};
+const CompressTable kCompress;
+
+__attribute__((target("ssse3,popcnt"))) void split_order_ssse3(const uint16_t* x, uint16_t* y, long long n,
+                                                                   long long m, const uint8_t* side, uint16_t* lt,
+                                                                   uint16_t* rt) {
+  long long l = 0, r = 0, i = 0;
+  const __m128i zero = _mm_setzero_si128(), one = _mm_set1_epi8(1);
+  for (; i + 8 <= n; i += 8) {
+    const __m128i v = _mm_loadu_si128((const __m128i*)(x + i));
+    uint64_t w = 0;
+    for (int j = 0; j < 8; ++j) w |= (uint64_t)side[x[i + j]] << (8 * j);
+    const __m128i sd = _mm_cvtsi64_si128((long long)w);
+    const int ml = _mm_movemask_epi8(_mm_cmpeq_epi8(sd, zero)) & 0xff;
+    const int mr = _mm_movemask_epi8(_mm_cmpeq_epi8(sd, one)) & 0xff;
+    _mm_storeu_si128((__m128i*)(lt + l), _mm_shuffle_epi8(v, _mm_load_si128((const __m128i*)kCompress.ctrl[ml])));
+    _mm_storeu_si128((__m128i*)(rt + r), _mm_shuffle_epi8(v, _mm_load_si128((const __m128i*)kCompress.ctrl[mr])));
+    l += _mm_popcnt_u32((unsigned)ml);
+    r += _mm_popcnt_u32((unsigned)mr);
+  }
+  for (; i < n; ++i) {
+    const uint16_t v = x[i];
+    const int sd = side[v];
+    lt[l] = v;
+    rt[r] = v;
+    l += sd == 0;
+    r += sd == 1;
+  }
+  std::memcpy(y, lt, (size_t)l * sizeof(uint16_t));
+  std::memcpy(y + m + 1, rt, (size_t)r * sizeof(uint16_t));
+}
+
+const bool kHaveSsse3 = __builtin_cpu_supports("ssse3") && __builtin_cpu_supports("popcnt");
+#endif
+
+std::atomic<bool> g_portable_only{false};  // kdtree_build_portable_only
+
+void split_order(const uint16_t* x, uint16_t* y, long long n, long long m, const uint8_t* side, uint16_t* lt,
+                 uint16_t* rt) {
+#if defined(__x86_64__) && defined(__GNUC__)
+  if (kHaveSsse3 && !g_portable_only.load(std::memory_order_relaxed))
+    return split_order_ssse3(x, y, n, m, side, lt, rt);
+#endif
+  (void)lt;
+  (void)rt;
+  split_order_scalar(x, y, n, m, side);
+}
+
+// The subtree of ranks [at, at + n) of the orders in buffer `buf`, rooted at
+// `node`; the other buffer's same ranks are free.
+void presorted_node(const SelectBuild& b, PresortScratch& s, const Key* keys, int buf, long long at, long long n,
+                    long long node) {
+  uint8_t* const side = s.side.data();
+  while (n > kSmallSubtree) {
+    const uint16_t* src[3];
+    uint16_t* dst[3];
+    for (int a = 0; a < 3; ++a) {
+      src[a] = s.order[buf][a].data() + at;
+      dst[a] = s.order[buf ^ 1][a].data() + at;
+    }
+    // The widest axis of the tight bounds (ties to the lowest, as widest_axis).
+    int axis = 0;
+    float widest = keys[src[0][n - 1]].p[0] - keys[src[0][0]].p[0];
+    for (int a = 1; a < 3; ++a) {
+      const float e = keys[src[a][n - 1]].p[a] - keys[src[a][0]].p[a];
+      if (e > widest) {
+        widest = e;
+        axis = a;
+      }
+    }
+    const long long m = kdtree_left_size(n);
+    const uint16_t* so = src[axis];
+    b.node_photon[node] = keys[so[m]].idx;
+    b.node_axis[node] = (uint8_t)axis;
+    for (long long i = 0; i < m; ++i) side[so[i]] = 0;
+    side[so[m]] = 2;
+    for (long long i = m + 1; i < n; ++i) side[so[i]] = 1;
+    std::memcpy(dst[axis], so, (size_t)n * sizeof(uint16_t));
+    for (int a = 0; a < 3; ++a)
+      if (a != axis) split_order(src[a], dst[a], n, m, side, s.tmp[0].data(), s.tmp[1].data());
+    presorted_node(b, s, keys, buf ^ 1, at, m, 2 * node + 1);
+    buf ^= 1;
+    at += m + 1;
+    n -= m + 1;
+    node = 2 * node + 2;
+  }
+  Key small[kSmallSubtree];
+  const uint16_t* o = s.order[buf][0].data() + at;
+  for (long long i = 0; i < n; ++i) small[i] = keys[o[i]];
+  small_subtree(b, small, n, node);
+}
+
+void presorted_subtree(const SelectBuild& b, const Key* keys, long long n, long long node) {
+  thread_local PresortScratch s;
+  s.reserve(n);
+  presort(s, keys, n);
+  presorted_node(b, s, keys, 0, 0, n, node);
 }
 
 // One node's split of src[0, n) on `axis` around rank m, into dst[0, n): a
@@ -288,7 +516,7 @@ void split_node(const Key* src, Key* dst, long long n, long long m, int axis, co
 // The subtree of src[0, n) rooted at `node`, whose photons' bounds are
 // `box`; dst[0, n) is free. Children swap the two buffers.
 void select_subtree(const SelectBuild& b, Key* src, Key* dst, long long n, long long node, Box box) {
-  while (n > kSmallSubtree) {
+  while (n > kPresorted) {
     const int axis = widest_axis(box);
     const long long m = kdtree_left_size(n);
     // About 8 photons a bin, at most 2048 bins (8 KiB of counts, in L1).
@@ -312,7 +540,7 @@ void select_subtree(const SelectBuild& b, Key* src, Key* dst, long long n, long 
     node = 2 * node + 2;
     box = right;
   }
-  small_subtree(b, src, n, node);
+  presorted_subtree(b, src, n, node);
 }
 
 // ---- The reference build ------------------------------------------------------
@@ -340,6 +568,8 @@ void reference(Key* keys, long long n, long long node, const Photon* src, Photon
 }
 
 }  // namespace
+
+void kdtree_build_portable_only(bool on) { g_portable_only.store(on); }
 
 long long kdtree_left_size(long long n) {
   if (n <= 1) return 0;

@@ -24,17 +24,23 @@ namespace quasar {
 // std::invalid_argument if a position is not finite or there are more than
 // INT_MAX photons (device indices are int).
 //
-// The build selects each node's median without sorting: a histogram of the
-// subtree's coordinates in equal bins of its bounds finds the bin that holds
-// the median, one pass moves the photons of lower bins, of that bin and of
-// higher bins to three ranges (keeping the bounds of the lower and upper
-// ones for the children), and the median is placed within its bin's few
-// photons. 16-byte keys in two arrays, two reads and one write of each
-// key per level; large nodes count and move in parallel blocks, large
-// subtrees are built in parallel with TBB; subtrees of at most 8 photons,
-// and a median's bin of at most 32, are sorted by counting ranks (no
-// branch, no nth_element). The output is the same for any thread count
-// because the tree is a function of the set of photons of each subtree.
+// Above 2^15 photons the build selects each node's median without sorting:
+// a histogram of the subtree's coordinates in equal bins of its bounds finds
+// the bin that holds the median, one pass moves the photons of lower bins,
+// of that bin and of higher bins to three ranges (keeping the bounds of the
+// lower and upper ones for the children), and the median is placed within
+// its bin's few photons. 16-byte keys in two arrays, two reads and one write
+// of each key per level; large nodes count and move in parallel blocks, large
+// subtrees are built in parallel with TBB. A subtree of at most 2^15 photons
+// (it stays in L2) sorts its keys once on each axis (radix sorts, by index
+// and then stably by coordinate); each of its nodes then reads its median
+// and its children's tight bounds from the three orders and splits the two
+// other orders by one stable pass each (eight keys at a time with SSSE3,
+// where the CPU has it), down to subtrees of at most 8 photons, which, like a
+// median's bin of at most 32, are sorted by counting ranks (no branch, no
+// nth_element). The output is the same for any thread count because the tree
+// is a function of the set of photons of each subtree. Each thread that
+// builds keeps about 1.1 MiB for those subtrees (thread-local, reused).
 void build_photon_kdtree(std::vector<Photon>& photons);
 
 // The same build, keeping its scratch memory (and the caller the output's)
@@ -64,6 +70,11 @@ class KdTreeBuilder {
 // with equal coordinates then left to nth_element. Kept as the reference for
 // tests and bench/bench_photons.cpp.
 void build_photon_kdtree_reference(std::vector<Photon>& photons);
+
+// Tests: with `on`, builds take the portable code only (the presorted
+// orders split one key at a time, not eight by SSSE3), so that a machine with
+// SSSE3 checks both against the reference. Not for use while a build runs.
+void kdtree_build_portable_only(bool on);
 
 // Number of nodes in the left subtree of a left-balanced tree of n nodes
 // (exposed for tests).

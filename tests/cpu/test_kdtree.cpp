@@ -228,8 +228,8 @@ TEST(KdTree, PhotonsOnALine) {
 
 // The parallel selection build against the reference build (nth_element on
 // (coordinate, index) per subtree): the same photon at every node, bit for
-// bit, on one thread and on all, through a builder reused for a smaller and
-// a larger input. The clouds have many equal coordinates (a coarse grid on
+// bit, on one thread and on all, with the portable code alone (no SSSE3),
+// through a builder reused for a smaller and a larger input. The clouds have many equal coordinates (a coarse grid on
 // the walls of a box, -0 and +0 mixed, whole clusters at one point), so the
 // order of ties decides the tree. Then radius and kNN queries against brute
 // force on the largest one.
@@ -260,17 +260,22 @@ TEST(KdTree, ParallelBuildMatchesReference) {
     build_photon_kdtree_reference(want);
     check_tree(want, n);
     if (::testing::Test::HasFatalFailure()) return;
-    std::vector<Photon> one_thread = ph;
+    std::vector<Photon> one_thread = ph, portable = ph;
     tbb::task_arena(1).execute([&] { build_photon_kdtree(one_thread); });
+    kdtree_build_portable_only(true);
+    build_photon_kdtree(portable);
+    kdtree_build_portable_only(false);
     builder.build(ph, tree);
     ASSERT_EQ(tree.size(), want.size());
-    long long differ = 0, differ_1t = 0;
+    long long differ = 0, differ_1t = 0, differ_portable = 0;
     for (int i = 0; i < n; ++i) {
       differ += std::memcmp(&tree[i], &want[i], sizeof(Photon)) != 0;
       differ_1t += std::memcmp(&one_thread[i], &want[i], sizeof(Photon)) != 0;
+      differ_portable += std::memcmp(&portable[i], &want[i], sizeof(Photon)) != 0;
     }
     EXPECT_EQ(differ, 0) << "nodes of " << n << " differing from the reference (builder reused, all threads)";
     EXPECT_EQ(differ_1t, 0) << "nodes of " << n << " differing from the reference (one thread)";
+    EXPECT_EQ(differ_portable, 0) << "nodes of " << n << " differing from the reference (portable code only)";
   }
   check_tree(tree, 250000);
   if (::testing::Test::HasFatalFailure()) return;
