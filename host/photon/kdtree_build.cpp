@@ -351,7 +351,13 @@ __attribute__((target("ssse3,popcnt"))) void split_order_ssse3(const uint16_t* x
   std::memcpy(y + m + 1, rt, (size_t)r * sizeof(uint16_t));
 }
 
-const bool kHaveSsse3 = __builtin_cpu_supports("ssse3") && __builtin_cpu_supports("popcnt");
+// __builtin_cpu_init first: a static initializer may run before libgcc's
+// own detection.
+bool detect_ssse3() {
+  __builtin_cpu_init();
+  return __builtin_cpu_supports("ssse3") && __builtin_cpu_supports("popcnt");
+}
+const bool kHaveSsse3 = detect_ssse3();
 #endif
 
 std::atomic<bool> g_portable_only{false};  // kdtree_build_portable_only
