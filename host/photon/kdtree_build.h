@@ -32,7 +32,7 @@ namespace quasar {
 // its bin's few photons. 16-byte keys in two arrays, two reads and one write
 // of each key per level; large nodes count and move in parallel blocks, large
 // subtrees are built in parallel with TBB. A subtree of at most 2^15 photons
-// (it stays in L2) sorts its keys once on each axis (radix sorts, by index
+// (about L2's size) sorts its keys once on each axis (radix sorts, by index
 // and then stably by coordinate); each of its nodes then reads its median
 // and its children's tight bounds from the three orders and splits the two
 // other orders by one stable pass each (eight keys at a time with SSSE3,

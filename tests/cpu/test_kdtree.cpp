@@ -229,9 +229,9 @@ TEST(KdTree, PhotonsOnALine) {
 // The parallel selection build against the reference build (nth_element on
 // (coordinate, index) per subtree): the same photon at every node, bit for
 // bit, on one thread and on all, with the portable code alone (no SSSE3),
-// through a builder reused for a smaller and a larger input. The clouds have many equal coordinates (a coarse grid on
-// the walls of a box, -0 and +0 mixed, whole clusters at one point), so the
-// order of ties decides the tree. Then radius and kNN queries against brute
+// through a builder reused for a smaller and a larger input. The clouds have
+// many equal coordinates (a coarse grid on the walls of a box, -0 and +0
+// mixed, whole clusters at one point), so the order of ties decides the tree. Then radius and kNN queries against brute
 // force on the largest one.
 TEST(KdTree, ParallelBuildMatchesReference) {
   std::mt19937 rng(test_seed(7));
