@@ -231,8 +231,8 @@ TEST(KdTree, PhotonsOnALine) {
 // bit, on one thread and on all, with the portable code alone (no SSSE3),
 // through a builder reused for a smaller and a larger input. The clouds have
 // many equal coordinates (a coarse grid on the walls of a box, -0 and +0
-// mixed, whole clusters at one point), so the order of ties decides the tree. Then radius and kNN queries against brute
-// force on the largest one.
+// mixed, whole clusters at one point), so the order of ties decides the tree.
+// Then radius and kNN queries against brute force on the largest one.
 TEST(KdTree, ParallelBuildMatchesReference) {
   std::mt19937 rng(test_seed(7));
   std::uniform_int_distribution<int> g(0, 64);
