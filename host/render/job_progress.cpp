@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <string>
 
 #include "dist/comm.h"
 #include "kernels/shared/path_depth.h"
@@ -157,13 +158,20 @@ void JobProgress::run_summary(const Film& film, const ReduceStats& reduce) const
 
 void JobProgress::error_summary(const Film& film, bool target_reached) const {
   const PhotonTimeTotals& pt = photon_times_;
-  if (o_.stats && Comm::root() && pt.passes > 0 && pt.pass > 0) {
-    const double n = (double)pt.passes, trip = pt.readback + pt.order + pt.build + pt.upload;
-    auto pc = [&](double x) { return 100.0 * x / pt.pass; };
-    std::fprintf(stderr, "stats: photon passes (mean of %lld, %.3f s each): trace %.3f s (%.1f %%), host round trip "
-                 "%.3f s (%.1f %%: read-back %.3f s, order %.3f s, kd build %.3f s, upload %.3f s)\n",
-                 pt.passes, pt.pass / n, pt.trace / n, pc(pt.trace), trip / n, pc(trip), pt.readback / n,
-                 pt.order / n, pt.build / n, pt.upload / n);
+  if (o_.stats && Comm::root()) {
+    // One line for the first pass, one for the mean of the later ones
+    // (the steady state of a long render).
+    auto line = [](const std::string& what, const PhotonPassTimes& t) {
+      if (t.passes == 0 || t.pass <= 0) return;
+      const double n = (double)t.passes, trip = t.readback + t.order + t.build + t.upload;
+      auto pc = [&](double x) { return 100.0 * x / t.pass; };
+      std::fprintf(stderr, "stats: %s: %.3f s a pass, trace %.3f s (%.1f %%), host round trip "
+                   "%.3f s (%.1f %%: read-back %.3f s, order %.3f s, kd build %.3f s, upload %.3f s)\n",
+                   what.c_str(), t.pass / n, t.trace / n, pc(t.trace), trip / n, pc(trip), t.readback / n,
+                   t.order / n, t.build / n, t.upload / n);
+    };
+    line("photon pass 1 of this run (it allocates the buffers)", pt.first);
+    line("photon passes 2-" + std::to_string(1 + pt.later.passes) + " of this run, mean", pt.later);
   }
   if (film.samples > 0 && (!o_.quiet || o_.stats)) print_error_budget(o_, film, photon_cuts_);
   if (o_.target_error > 0 && !o_.quiet)

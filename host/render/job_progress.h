@@ -27,12 +27,13 @@ struct PhotonCutTotals {
   }
 };
 
-// Where the photon passes' time went (--stats), summed over passes.
-struct PhotonTimeTotals {
+// Where the photon passes' time went (--stats): the first pass apart (it
+// allocates the host's buffers and faults their pages in) and the sum over
+// the later ones.
+struct PhotonPassTimes {
   long long passes = 0;
   double pass = 0, trace = 0, readback = 0, order = 0, build = 0, upload = 0;
   void add(const PassStats& st) {
-    if (st.photons_emitted == 0) return;
     passes += 1;
     pass += st.seconds;
     trace += st.photon_trace_s;
@@ -40,6 +41,13 @@ struct PhotonTimeTotals {
     order += st.photon_order_s;
     build += st.photon_build_s;
     upload += st.photon_upload_s;
+  }
+};
+struct PhotonTimeTotals {
+  PhotonPassTimes first, later;
+  void add(const PassStats& st) {
+    if (st.photons_emitted == 0) return;
+    (first.passes == 0 ? first : later).add(st);
   }
 };
 
