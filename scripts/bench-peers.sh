@@ -51,8 +51,10 @@ SEED="${SEED:-1}"
 ROUNDS="${ROUNDS:-1}"
 [[ "$ROUNDS" =~ ^[1-9][0-9]*$ ]] || { echo "bench-peers: ROUNDS=$ROUNDS: a positive integer, please" >&2; exit 2; }
 MI_CHUNK="${MI_CHUNK:-16}"
-# 16 samples a pass: the path tracer's quasi-Monte Carlo net is a pass (docs/performance.md).
-PT_OPTS="${PT_OPTS:---method pt --spp-per-pass 16}"
+# 64 samples a pass: the path tracer's quasi-Monte Carlo net is a pass, and at 20 s here 64 a pass
+# (about eight passes) gave 0.80x / 0.86x the relMSE of 16 a pass on the two boxes; the setting
+# docs/choosing-settings.md gives for a time budget of eight or more such passes ("Samples a pass").
+PT_OPTS="${PT_OPTS:---method pt --spp-per-pass 64}"
 PHOTON_OPTS="${PHOTON_OPTS:---method standard --bdd 0 --photons 50000}"
 SPP="${SPP:-}"
 RUNS="quasar_pt quasar_photons mitsuba_path"

@@ -25,18 +25,24 @@ namespace quasar {
 
 // The camera samples of a pass where neither --spp-per-pass nor the scene's
 // "render" block gives them. The path tracer's samples of a pass are
-// quasi-Monte Carlo (kernels/shared/rng.h), which pays from several a pass
-// (docs/performance.md: relMSE at equal time 0.73x at 4, 0.68x at 16 on
-// cornell_box): up to 16, fewer where a pass would exceed kPassSamples
-// samples (a pass of a large image stays seconds long here, for progress,
-// --time and an interrupt); with --spp, at most an eighth of it (the error
-// budget's noise estimate needs passes: the scene default of 16 spp renders
-// 8 passes of 2) and a divisor of it, so that the render takes exactly the
-// samples asked for. The photon methods take one.
+// quasi-Monte Carlo (kernels/shared/rng.h), and a larger net of a pass gives
+// less noise per sample (docs/performance.md, "Samples a pass": on both
+// Cornell boxes at 256 x 256, 20 s, relMSE x spp falls 8-10 % each time the
+// pass doubles from 16 to 128): with --spp up to kMaxPassSpp, at most an
+// eighth of --spp (the error budget's noise estimate needs passes: the scene
+// default of 16 spp renders 8 passes of 2) and a divisor of it, so that the
+// render takes exactly the samples asked for; with --time or
+// --target-error, where the number of passes is not known, up to
+// kMaxOpenPassSpp (passes of 16 leave a short budget its passes). Fewer where a
+// pass would exceed kPassSamples samples (a pass of a large image stays
+// seconds long here, for progress, --time and an interrupt). The photon
+// methods take one.
 int default_spp_per_pass(const RenderOptions& o, long long pixels) {
   if (o.method != Method::PathTrace) return 1;
   constexpr long long kPassSamples = 1LL << 22;
-  int n = (int)std::clamp<long long>(kPassSamples / std::max(pixels, 1LL), 1, 16);
+  constexpr int kMaxPassSpp = 64, kMaxOpenPassSpp = 16;
+  const int cap = o.spp > 0 ? kMaxPassSpp : kMaxOpenPassSpp;
+  int n = (int)std::clamp<long long>(kPassSamples / std::max(pixels, 1LL), 1, cap);
   if (o.spp > 0) {
     n = std::max(1, std::min(n, o.spp / 8));
     while (o.spp % n != 0) --n;

@@ -1,8 +1,9 @@
 // The camera samples of a pass when the user gives none (render_job.h,
-// default_spp_per_pass): the path tracer takes 16 (its QMC samples of a pass
-// stratify), fewer for a film where a pass would exceed 2^22 samples, at most
-// an eighth of --spp (the error budget needs passes) and a divisor of it (the
-// render takes exactly the samples asked for); the photon methods take one.
+// default_spp_per_pass): the path tracer takes up to 64 with --spp and up to
+// 16 with --time (its QMC samples of a pass stratify, the more the better),
+// fewer for a film where a pass would exceed 2^22 samples, at most an eighth
+// of --spp (the error budget needs passes) and a divisor of it (the render
+// takes exactly the samples asked for); the photon methods take one.
 #include <gtest/gtest.h>
 
 #include "render/render_job.h"
@@ -19,8 +20,11 @@ RenderOptions opts(Method m, int spp) {
 
 TEST(SppPerPass, PathTracerDefault) {
   const long long cornell = 256 * 256;
-  EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 1024), cornell), 16);
-  EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 0), cornell), 16);  // --time
+  EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 1024), cornell), 64);
+  EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 512), cornell), 64);
+  EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 256), cornell), 32);  // 8 passes
+  EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 0), cornell), 16);  // --time: passes not known
+  EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 4096), 64 * 64), 64);
   EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 16), cornell), 2);  // the scene default: 8 passes
   EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 100), cornell), 10);
   EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 97), cornell), 1);  // a prime: every pass one sample
@@ -29,6 +33,8 @@ TEST(SppPerPass, PathTracerDefault) {
   EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 0), 1024 * 1024), 4);
   EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 0), 1920 * 1080), 2);
   EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 0), 8192 * 8192), 1);
+  EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 4096), 512 * 512), 16);
+  EXPECT_EQ(default_spp_per_pass(opts(Method::PathTrace, 4096), 1920 * 1080), 2);
   for (int spp : {1, 2, 3, 16, 24, 100, 1000, 4096})
     for (long long px : {64LL * 64, 256LL * 256, 1920LL * 1080}) {
       const int n = default_spp_per_pass(opts(Method::PathTrace, spp), px);
