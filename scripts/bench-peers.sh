@@ -55,7 +55,10 @@ MI_CHUNK="${MI_CHUNK:-16}"
 # (about eight passes) gave 0.80x / 0.86x the relMSE of 16 a pass on the two boxes; the setting
 # docs/choosing-settings.md gives for a time budget of eight or more such passes ("Samples a pass").
 PT_OPTS="${PT_OPTS:---method pt --spp-per-pass 64}"
-PHOTON_OPTS="${PHOTON_OPTS:---method standard --bdd 0 --photons 50000}"
+# The photon method at BDD 0 with the default 200 000 photons a pass (about 0.1 s a pass on the Zen 5
+# machine): there 0.63x the relMSE of 50 000 on the glossy box and the same on cornell_box, 20 s,
+# three seeds (docs/choosing-settings.md, "Photons per pass"; 50 000 was best on the AVX2 machine).
+PHOTON_OPTS="${PHOTON_OPTS:---method standard --bdd 0 --photons 200000}"
 SPP="${SPP:-}"
 RUNS="quasar_pt quasar_photons mitsuba_path"
 if [ -n "$SPP" ]; then
