@@ -77,8 +77,9 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
   o.spp_per_pass = 0;  // unless given: the scene's "render" block, else default_spp_per_pass (render_job.h)
   sub->add_option("--spp-per-pass", o.spp_per_pass,
                   "camera samples per pixel per pass (default: the scene's render.spp_per_pass, else with --method "
-                  "pt (QMC within a pass) with --spp up to 64, at most --spp / 8 and a divisor of it, else up to 16; "
-                  "at most 2^22 samples a pass; 1 with the photon methods)")
+                  "pt (QMC within a pass) with --spp up to 64, at most --spp / 8 and a divisor of it; with --time 16, "
+                  "then doubled after the first pass while the budget holds 8 such passes; at most 2^22 samples a "
+                  "pass; 1 with the photon methods)")
       ->check(CLI::Range(1, 4096));
   sub->add_option("--photons", o.photons, "photons emitted per pass")->check(CLI::Range(1LL, 10000000000LL));
   sub->add_option("--max-stored", o.max_stored,

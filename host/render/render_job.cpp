@@ -33,7 +33,8 @@ namespace quasar {
 // default of 16 spp renders 8 passes of 2) and a divisor of it, so that the
 // render takes exactly the samples asked for; with --time or
 // --target-error, where the number of passes is not known, up to
-// kMaxOpenPassSpp (passes of 16 leave a short budget its passes). Fewer where a
+// kMaxOpenPassSpp (passes of 16 leave a short budget its passes; with --time
+// the pass grows after the first, grown_spp_per_pass). Fewer where a
 // pass would exceed kPassSamples samples (a pass of a large image stays
 // seconds long here, for progress, --time and an interrupt). The photon
 // methods take one.
@@ -50,6 +51,13 @@ int default_spp_per_pass(const RenderOptions& o, long long pixels) {
   return n;
 }
 
+int grown_spp_per_pass(int spp, double pass_s, double left_s, int max_spp) {
+  if (spp <= 0 || !(pass_s > 0.0)) return spp;
+  int n = spp;
+  while (2 * n <= max_spp && left_s >= 8.0 * pass_s * (2.0 * n / spp)) n *= 2;
+  return n;
+}
+
 // The options with the scene's "render" block applied where the command
 // line left a value unset (the loader refuses unknown keys).
 static RenderOptions resolve_options(const RenderOptions& opt, const Scene& scene) {
@@ -60,6 +68,14 @@ static RenderOptions resolve_options(const RenderOptions& opt, const Scene& scen
   if (o.spp_per_pass <= 0) {
     const int w = o.width > 0 ? o.width : scene.camera.width, h = o.height > 0 ? o.height : scene.camera.height;
     o.spp_per_pass = scene.render_defaults.value("spp_per_pass", default_spp_per_pass(o, (long long)w * h));
+    // --time alone (not --target-error, not under mpirun): the pass may
+    // grow after the first to what --spp would allow (grown_spp_per_pass).
+    if (!scene.render_defaults.contains("spp_per_pass") && o.method == Method::PathTrace && o.time_s > 0 &&
+        o.target_error <= 0 && !Comm::distributed()) {
+      RenderOptions with_spp = o;
+      with_spp.spp = 1 << 30;
+      o.spp_per_pass_max = default_spp_per_pass(with_spp, (long long)w * h);
+    }
   }
   return o;
 }
@@ -227,6 +243,8 @@ JobResult run_render_job(const RenderOptions& opt) {
         if (eb.noise_known) noise = eb.noise_rel_mse;
       }
       stop.after_pass(st.seconds, r.film().passes, noise);
+      if (k == 0 && o.spp_per_pass_max > r.spp_per_pass())
+        r.set_spp_per_pass(grown_spp_per_pass(r.spp_per_pass(), st.seconds, o.time_s - t, o.spp_per_pass_max));
       progress.pass(r.film(), st, t, stop.eta(k, t), noise);
       if (!dist && checkpoints.due(t)) checkpoints.save(r.film(), t);
     }

@@ -30,6 +30,14 @@ JobResult run_render_job(const RenderOptions& opt);
 // scene's render block gives them, for a film of `pixels` pixels.
 int default_spp_per_pass(const RenderOptions& opt, long long pixels);
 
+// With --time the number of passes is not known before the first one, so
+// the path tracer's default pass starts at 16; after it, the pass of
+// `spp` samples having taken `pass_s` seconds with `left_s` of the budget
+// left, the pass doubles while the budget still holds at least 8 of the
+// larger passes (the error budget's passes), up to `max_spp`. Returns the
+// new samples a pass (spp where nothing fits).
+int grown_spp_per_pass(int spp, double pass_s, double left_s, int max_spp);
+
 // Thrown on ranks other than 0 when another rank's error stopped the run
 // before its first pass: rank 0 reports the error; the others exit with
 // status 1 and say nothing.

@@ -58,6 +58,10 @@ struct RenderOptions {
   int spp = 0;                  // total samples per pixel (0 = from --time or the scene's default)
   double time_s = 0.0;          // wall-clock budget (0 = use spp)
   int spp_per_pass = 1;         // camera samples per pixel per pass (0: the default of resolve_options)
+  // Set by resolve_options where --time chose the path tracer's default pass:
+  // the largest the pass may grow to once the first pass's length is known
+  // (render_job.h, grown_spp_per_pass); 0: the pass stays spp_per_pass.
+  int spp_per_pass_max = 0;
   long long photons = 200000;   // photons emitted per pass
   long long max_stored = 0;     // photon buffer capacity (0 = kPhotonsStoredPerEmitted x photons)
   uint32_t seed = 1;

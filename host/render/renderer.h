@@ -56,6 +56,9 @@ class Renderer {
   const IlluminanceMaps* illuminance() const { return illum_.get(); }
   IlluminanceMaps* illuminance() { return illum_.get(); }
   int spp_per_pass() const { return opt_.spp_per_pass; }
+  // Later passes take n samples a pixel (the film's moments are weighted by
+  // each pass's samples, so passes of unequal size estimate its noise alike).
+  void set_spp_per_pass(int n) { opt_.spp_per_pass = n; }
   // The path tracer's kernels in use ("megakernel" or "wavefront", "" for the
   // photon methods) and why, where the request could not be followed.
   const std::string& pt_kernel_used() const { return pt_kernel_used_; }

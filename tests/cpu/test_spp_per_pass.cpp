@@ -45,6 +45,18 @@ TEST(SppPerPass, PathTracerDefault) {
     }
 }
 
+// With --time the pass doubles after the first while the budget left holds
+// eight of the larger passes, up to the cap.
+TEST(SppPerPass, TimeBudgetGrowsThePass) {
+  EXPECT_EQ(grown_spp_per_pass(16, 1.0, 100.0, 64), 64);  // 8 passes of 64 take 32 s
+  EXPECT_EQ(grown_spp_per_pass(16, 1.0, 31.9, 64), 32);   // of 32 they take 16 s
+  EXPECT_EQ(grown_spp_per_pass(16, 1.0, 15.9, 64), 16);
+  EXPECT_EQ(grown_spp_per_pass(16, 1.0, 1e9, 32), 32);    // the film's cap
+  EXPECT_EQ(grown_spp_per_pass(16, 1.0, 1e9, 16), 16);
+  EXPECT_EQ(grown_spp_per_pass(16, 0.0, 100.0, 64), 16);  // no length measured
+  EXPECT_EQ(grown_spp_per_pass(4, 0.5, 100.0, 64), 64);
+}
+
 TEST(SppPerPass, PhotonMethodsTakeOne) {
   for (Method m : {Method::Standard, Method::QuasiSpecular})
     for (int spp : {0, 16, 1024}) EXPECT_EQ(default_spp_per_pass(opts(m, spp), 256 * 256), 1);

@@ -154,6 +154,34 @@ TEST(Production, SamplesPerPassDefaultAndOverrides) {
   EXPECT_EQ(spp, 32);
 }
 
+// With --time (and no pass size given) the path tracer's pass starts at 16
+// and grows once the first pass shows that the budget holds eight larger
+// ones (render_job.h, grown_spp_per_pass); a pass size given stays.
+TEST(Production, TimeBudgetGrowsTheDefaultPass) {
+  Workdir w;
+  auto spp_steps = [&](const std::vector<std::string>& extra) {
+    std::vector<std::string> args = {"render", w.scene, "--out", w / "t.exr", "--time", "4", "--width", "16",
+                                     "--height", "16", "--log", "json"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    Proc p = run(w, args);
+    EXPECT_EQ(p.rc, 0) << p.err;
+    std::vector<int> spp;
+    std::istringstream lines(p.out);
+    for (std::string line; std::getline(lines, line);) spp.push_back(nlohmann::json::parse(line)["spp"]);
+    return spp;
+  };
+  std::vector<int> grown = spp_steps({});
+  ASSERT_GE(grown.size(), 3u);
+  EXPECT_EQ(grown[0], 16);
+  const int step = grown[1] - grown[0];
+  EXPECT_GT(step, 16) << "a 16 x 16 film's pass takes milliseconds: 4 s hold eight passes of 32";
+  EXPECT_LE(step, 64);
+  for (size_t i = 2; i < grown.size(); ++i) EXPECT_EQ(grown[i] - grown[i - 1], step);
+  std::vector<int> fixed = spp_steps({"--spp-per-pass", "16"});
+  ASSERT_GE(fixed.size(), 2u);
+  for (size_t i = 0; i < fixed.size(); ++i) EXPECT_EQ(fixed[i], 16 * (int)(i + 1));
+}
+
 TEST(Production, JsonLogHasOneRecordPerPass) {
   Workdir w;
   Proc pt = run(w, render_args(w, w / "pt.exr", {"--spp", "3", "--log", "json"}));
