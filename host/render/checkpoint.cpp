@@ -173,7 +173,10 @@ std::vector<std::string> checkpoint_mismatches(const nlohmann::json& saved, cons
     if (s == saved.end())
       out.push_back(it.key() + ": missing from the checkpoint, this render " + it.value().dump());
     else if (*s != it.value())
-      out.push_back(it.key() + ": checkpoint " + s->dump() + ", this render " + it.value().dump());
+      // The default pass size depends on --spp (render_job.h, default_spp_per_pass), so a resume with
+      // another --spp can differ in it alone: say how to continue the checkpoint's passes.
+      out.push_back(it.key() + ": checkpoint " + s->dump() + ", this render " + it.value().dump() +
+                    (it.key() == "spp_per_pass" ? " (give --spp-per-pass " + s->dump() + " to continue it)" : ""));
   }
   for (auto it = saved.begin(); it != saved.end(); ++it)
     if (!current.contains(it.key())) out.push_back(it.key() + ": checkpoint " + it.value().dump() + ", unknown here");

@@ -170,6 +170,13 @@ TEST(Checkpoint, MismatchesNameTheField) {
   d = checkpoint_mismatches(header(), cur);
   ASSERT_EQ(d.size(), 1u);
   EXPECT_NE(d[0].find("alpha: missing from the checkpoint"), std::string::npos);
+  // The default pass size follows --spp: a difference in it alone says how to continue.
+  nlohmann::json saved = header(), now = header();
+  saved["spp_per_pass"] = 32;
+  now["spp_per_pass"] = 64;
+  d = checkpoint_mismatches(saved, now);
+  ASSERT_EQ(d.size(), 1u);
+  EXPECT_EQ(d[0], "spp_per_pass: checkpoint 32, this render 64 (give --spp-per-pass 32 to continue it)");
 }
 
 TEST(Checkpoint, HeaderHashesTheSceneContents) {
