@@ -160,7 +160,7 @@ TEST(Production, SamplesPerPassDefaultAndOverrides) {
 TEST(Production, TimeBudgetGrowsTheDefaultPass) {
   Workdir w;
   auto spp_steps = [&](const std::vector<std::string>& extra) {
-    std::vector<std::string> args = {"render", w.scene, "--out", w / "t.exr", "--time", "4", "--width", "16",
+    std::vector<std::string> args = {"render", w.scene, "--out", w / "t.exr", "--time", "2", "--width", "16",
                                      "--height", "16", "--log", "json"};
     args.insert(args.end(), extra.begin(), extra.end());
     Proc p = run(w, args);
@@ -174,7 +174,7 @@ TEST(Production, TimeBudgetGrowsTheDefaultPass) {
   ASSERT_GE(grown.size(), 3u);
   EXPECT_EQ(grown[0], 16);
   const int step = grown[1] - grown[0];
-  EXPECT_GT(step, 16) << "a 16 x 16 film's pass takes milliseconds: 4 s hold eight passes of 32";
+  EXPECT_GT(step, 16) << "a 16 x 16 film's pass takes milliseconds: 2 s hold eight passes of 32";
   EXPECT_LE(step, 64);
   for (size_t i = 2; i < grown.size(); ++i) EXPECT_EQ(grown[i] - grown[i - 1], step);
   std::vector<int> fixed = spp_steps({"--spp-per-pass", "16"});
