@@ -162,6 +162,18 @@ gtest_discover_tests(test_render TEST_PREFIX "wavefront:" TEST_FILTER "${WAVEFRO
                      PROPERTIES LABELS render ENVIRONMENT QUASAR_PT_KERNEL=wavefront DISCOVERY_TIMEOUT 120
                      WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
 
+# Some photon-method tests once more with the photon pipeline on (photon/photon_map.h; on CPU
+# devices it is off by default, QUASAR_PHOTON_PIPELINE turns it on), as "pipeline:<test>": a
+# resumed standard render bit for bit, the quasi-specular split's absence, photon direct light,
+# photons into a sensor sphere, the Cornell box against Mitsuba. PhotonPipeline.* (always on)
+# checks that its images equal those of passes one after the other, bit for bit.
+set(PIPELINE_TESTS "Production.CheckpointResumeIsBitIdenticalStandardMethod:QuasiSpecular.SameAsStandardWithoutSplit"
+    ":StandardMethod.PhotonDirectAgreesWithNextEvent:SpotLight.PhotonsIntoSensorSphere:MitsubaImport.CornellPhotonsMatchMitsuba")
+string(REPLACE ";" "" PIPELINE_TESTS "${PIPELINE_TESTS}")
+gtest_discover_tests(test_render TEST_PREFIX "pipeline:" TEST_FILTER "${PIPELINE_TESTS}"
+                     PROPERTIES LABELS render ENVIRONMENT QUASAR_PHOTON_PIPELINE=on DISCOVERY_TIMEOUT 120
+                     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+
 # Benchmarks are programs, not tests; scripts/bench-*.sh run them.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)
 foreach(src ${BENCH_SOURCES})

@@ -27,7 +27,7 @@ PassSet render_pass_set(Scene scene, ClContext& cl, const RenderOptions& opt, in
   std::vector<double> prev = r.film().sum;
   const int stride = FILM_LAYERS * 3;
   for (int k = 0; k < passes; ++k) {
-    PassStats st = r.run_pass();
+    PassStats st = r.run_pass(k, k + 1 < passes ? k + 1 : -1);  // the next pass announced: the photon pipeline
     out.seconds += st.seconds;
     const auto& sum = r.film().sum;
     auto pass_layer = [&](int l) {

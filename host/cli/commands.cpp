@@ -112,6 +112,11 @@ static void add_render_options(CLI::App* sub, RenderOptions& o, std::string& met
   sub->add_option("--width", o.width, "image width (default: the scene's)")->check(CLI::Range(1, 16384));
   sub->add_option("--height", o.height, "image height (default: the scene's)")->check(CLI::Range(1, 16384));
   sub->add_flag("--photon-direct", o.photon_direct, "direct light from photons instead of next-event estimation");
+  sub->add_option("--photon-pipeline", o.photon_pipeline,
+                  "on: trace the next pass's photons while the host builds this pass's kd-tree (a second device "
+                  "buffer of the stored photons); off: one pass after the other, one photon buffer; auto (default): "
+                  "on unless the device is the CPU, whose cores the build needs (docs/performance.md)")
+      ->check(CLI::IsMember({"on", "off", "auto"}));
   sub->add_option("--seed", o.seed, "random seed");
   sub->add_option("--device", o.device, "OpenCL device: index or name substring (see `quasar devices`)");
   sub->add_option("--out", o.out, "output EXR, PATH.exr (the PNG is written beside it as PATH.png)");

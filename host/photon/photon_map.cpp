@@ -90,57 +90,133 @@ void PhotonMap::fill_params(RenderParams& p) const {
   for (int t = 0; t < 4; ++t) p.tag_start[t] = tag_start_[t];
 }
 
-PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposited& deposited) {
+PhotonMap::~PhotonMap() {
+  // Non-blocking reads of launches in flight still target flight_.counters.
+  try {
+    if (flight_.pass >= 0) cl_.queue().finish();
+  } catch (const cl::Error&) {
+  }
+}
+
+namespace {
+// The counters' start: all zero; after each launch the cut counters start
+// again while the deposit counter (index 0) runs on. Static, so that a
+// non-blocking write may read it after the call returns.
+static_assert(PHOTON_STAT_STORED == 0, "the deposit counter leads the counters");
+const cl_uint kZeroCounters[PHOTON_STAT_COUNT] = {};
+
+double device_seconds(const std::vector<cl::Event>& events) {
+  double s = 0.0;
+  for (const cl::Event& e : events)
+    s += 1e-9 * (double)(e.getProfilingInfo<CL_PROFILING_COMMAND_END>() - e.getProfilingInfo<CL_PROFILING_COMMAND_START>());
+  return s;
+}
+}  // namespace
+
+void PhotonMap::launch(RenderParams p, long long pass) {
+  auto& q = cl_.queue();
+  const long long n = opt_.photons;
+  p.photon_scale = (float)(1.0 / (double)n);
+  p.max_photons = (int)capacity_;
+  flight_.pass = pass;  // from the first enqueue on, the destructor waits
+  flight_.params = p;
+  flight_.kernels.clear();
+  flight_.counters.assign((size_t)((n + kPhotonLaunch - 1) / kPhotonLaunch), {});
+  const int karg = dev_.set_args(kernel_, params_);
+  q.enqueueWriteBuffer(params_, CL_TRUE, 0, sizeof p, &p);
+  kernel_.setArg(karg + 2, buf_);
+  kernel_.setArg(karg + 3, counters_);
+  if (prims_buf_()) kernel_.setArg(karg + 4, prims_buf_);
+  else kernel_.setArg(karg + 4, sizeof(cl_mem), nullptr);  // OpenCL 1.2: a NULL __global pointer
+  q.enqueueWriteBuffer(counters_, CL_FALSE, 0, sizeof kZeroCounters, kZeroCounters);
+  for (size_t i = 0; i < flight_.counters.size(); ++i) {
+    const long long first = (long long)i * kPhotonLaunch;
+    if (i > 0)
+      q.enqueueWriteBuffer(counters_, CL_FALSE, sizeof(cl_uint), sizeof kZeroCounters - sizeof(cl_uint), kZeroCounters + 1);
+    cl_uint cnt = (cl_uint)std::min(kPhotonLaunch, n - first);
+    kernel_.setArg(karg, (cl_uint)first);
+    kernel_.setArg(karg + 1, cnt);
+    cl::Event ev;
+    q.enqueueNDRangeKernel(kernel_, cl::NullRange, global_size(cnt, local_size_), cl::NDRange(local_size_), nullptr, &ev);
+    flight_.kernels.push_back(ev);
+    q.enqueueReadBuffer(counters_, CL_FALSE, 0, sizeof kZeroCounters, flight_.counters[i].data());
+  }
+  q.flush();
+  flight_.launched = std::chrono::steady_clock::now();
+}
+
+cl_uint PhotonMap::wait_launches(PhotonPassCounts& c) {
+  cl_.queue().finish();
+  flight_.pass = -1;
+  cl_uint stored = 0;
+  c.cut = c.safety = 0;
+  c.cut_power = 0.0;
+  for (const auto& k : flight_.counters) {
+    stored = k[PHOTON_STAT_STORED];
+    c.cut += k[PHOTON_STAT_CUT];
+    c.cut_power += (double)k[PHOTON_STAT_CUT_POWER] / PHOTON_CUT_POWER_UNITS;
+    c.safety += k[PHOTON_STAT_SAFETY];
+  }
+  c.trace_s += device_seconds(flight_.kernels);
+  return stored;
+}
+
+void PhotonMap::reserve_tree(long long n) {
+  if (n <= tree_capacity_ && tree_buf_()) return;
+  const long long cap = n + n / 8 + 1024;  // room for the next passes' spread
+  const DeviceInfo& d = cl_.info();
+  const double mib = 1048576.0, bytes = (double)cap * sizeof(Photon);
+  if ((double)cl_.allocated_bytes() + bytes > (double)d.global_mem) {
+    char m[360];
+    std::snprintf(m, sizeof m, "device out of memory: the photon tree of %lld photons (%.1f MiB) beside the other "
+                  "buffers (%.1f MiB) exceeds %s's %.1f MiB (fewer --photons, or --photon-pipeline off, which keeps "
+                  "the tree in the trace buffer)", cap, bytes / mib, cl_.allocated_bytes() / mib, d.name.c_str(),
+                  d.global_mem / mib);
+    throw ClError(m);
+  }
+  tree_buf_ = cl::Buffer();
+  char what[96];
+  std::snprintf(what, sizeof what, "photon tree (%lld photons of %zu bytes)", cap, sizeof(Photon));
+  tree_buf_ = cl_.buffer(what, (size_t)cap * sizeof(Photon));
+  tree_capacity_ = cap;
+}
+
+PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposited& deposited, const RenderParams* next,
+                                  long long next_pass) {
   auto& q = cl_.queue();
   const long long n = opt_.photons;
   PhotonPassCounts c;
-  p.photon_scale = (float)(1.0 / (double)n);
-  p.max_photons = (int)capacity_;
-  const int karg = dev_.set_args(kernel_, params_);
   auto t = std::chrono::steady_clock::now();
+  if (flight_.pass != pass) {
+    if (flight_.pass >= 0) wait_launches(c);  // another pass's photons: discarded
+    c.trace_s = 0.0;
+    launch(p, pass);
+  }
   for (int attempt = 0;; ++attempt) {
-    q.enqueueWriteBuffer(params_, CL_TRUE, 0, sizeof p, &p);
-    kernel_.setArg(karg + 2, buf_);
-    kernel_.setArg(karg + 3, counters_);
-    if (prims_buf_()) kernel_.setArg(karg + 4, prims_buf_);
-    else kernel_.setArg(karg + 4, sizeof(cl_mem), nullptr);  // OpenCL 1.2: a NULL __global pointer
-    // The counters of cut paths are read and reset after each launch; the
-    // deposit counter runs on.
-    cl_uint stored = 0;
-    c.cut = c.safety = 0;
-    c.cut_power = 0.0;
-    for (long long first = 0; first < n; first += kPhotonLaunch) {
-      cl_uint counters[PHOTON_STAT_COUNT] = {};
-      counters[PHOTON_STAT_STORED] = stored;
-      q.enqueueWriteBuffer(counters_, CL_TRUE, 0, sizeof counters, counters);
-      cl_uint cnt = (cl_uint)std::min(kPhotonLaunch, n - first);
-      kernel_.setArg(karg, (cl_uint)first);
-      kernel_.setArg(karg + 1, cnt);
-      q.enqueueNDRangeKernel(kernel_, cl::NullRange, global_size(cnt, local_size_), cl::NDRange(local_size_));
-      q.enqueueReadBuffer(counters_, CL_TRUE, 0, sizeof counters, counters);
-      stored = counters[PHOTON_STAT_STORED];
-      c.cut += counters[PHOTON_STAT_CUT];
-      c.cut_power += (double)counters[PHOTON_STAT_CUT_POWER] / PHOTON_CUT_POWER_UNITS;
-      c.safety += counters[PHOTON_STAT_SAFETY];
-    }
-    if (stored <= (cl_uint)p.max_photons) {
+    const RenderParams launched = flight_.params;
+    cl_uint stored = wait_launches(c);
+    if (stored <= (cl_uint)capacity_) {
       photons_.resize(stored);
       break;
     }
     // Overflow: grow the buffer and trace the same photons again.
     long long need = (long long)stored + stored / 4 + 1024;
-    std::fprintf(stderr, "photon buffer overflow in pass %lld: %u photons deposited, capacity %d; growing to %lld\n",
-                 pass, stored, p.max_photons, need);
+    std::fprintf(stderr, "photon buffer overflow in pass %lld: %u photons deposited, capacity %lld; growing to %lld\n",
+                 pass, stored, capacity_, need);
     if (attempt >= kMaxOverflowRetries) throw std::runtime_error("photon buffer keeps overflowing");
     allocate(need);
     check_memory(need);
-    p.max_photons = (int)need;
+    launch(launched, pass);
   }
-  c.trace_s = seconds_since(t);  // the counters' read-back waited for the last launch
+  seconds_since(t);  // the wait for the launches (their device time is c.trace_s)
   if (!photons_.empty()) q.enqueueReadBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
   prims_.assign(prims_buf_() ? photons_.size() : 0, -1);
   if (!prims_.empty()) q.enqueueReadBuffer(prims_buf_, CL_TRUE, 0, prims_.size() * sizeof(cl_int), prims_.data());
   c.readback_s = seconds_since(t);
+  // The trace buffer is free again: the next pass's photons go on the device
+  // while the host orders and builds this pass's tree.
+  const bool ahead = opt_.pipeline && next && next_pass >= 0;
+  if (ahead) launch(*next, next_pass);
   if (deposited) deposited(photons_, prims_);
   // The records into canonical order (photon_order.h), their ordering fields
   // cleared by the build.
@@ -171,7 +247,17 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
                      PHOTON_TAG_MASK);
   }
   c.build_s = seconds_since(t);
-  if (!photons_.empty()) q.enqueueWriteBuffer(buf_, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
+  if (ahead) {
+    // The host's part since the launch, against the device time of the
+    // launches it overlapped (waiting for them: the upload would anyway, in
+    // the queue behind them).
+    const double host_s = std::chrono::duration<double>(t - flight_.launched).count();
+    if (!flight_.kernels.empty()) flight_.kernels.back().wait();
+    c.wait_s = seconds_since(t);
+    c.overlap_s = std::min(host_s, device_seconds(flight_.kernels));
+  }
+  const cl::Buffer& dst = opt_.pipeline ? (reserve_tree((long long)photons_.size()), tree_buf_) : buf_;
+  if (!photons_.empty()) q.enqueueWriteBuffer(dst, CL_TRUE, 0, photons_.size() * sizeof(Photon), photons_.data());
   c.upload_s = seconds_since(t);
   emitted_ = n;
   c.emitted = n;

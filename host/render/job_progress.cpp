@@ -56,15 +56,19 @@ void JobProgress::header(const Scene& scene, const Renderer& r, const ClContext&
                    b.from_cache ? "from cache" : "compiled", b.ms);
     for (auto& a : cl.allocations()) std::fprintf(stderr, "stats: buffer %-40s %12zu bytes\n", a.what.c_str(), a.bytes);
     std::fprintf(stderr, "stats: device memory allocated %.2f MiB\n", cl.allocated_bytes() / 1048576.0);
-    if (const PhotonMap* pm = r.photon_map())
+    if (const PhotonMap* pm = r.photon_map()) {
+      std::fprintf(stderr, "stats: photon pipeline %s (%s)\n", pm->pipelined() ? "on" : "off",
+                   r.photon_pipeline_reason().c_str());
       std::fprintf(stderr, "stats: photon map: %zu bytes per photon record, %zu bytes per kd node (the tree is the "
-                   "record array, no child links); device buffer %lld photons (%.2f MiB); host build scratch "
+                   "record array, no child links); device buffer %lld photons (%.2f MiB)%s; host build scratch "
                    "%lld bytes per photon (kd build %lld, canonical order %lld, the ordered records %zu) and %lld per "
                    "emitted path, kept between passes\n",
                    sizeof(Photon), sizeof(Photon), pm->capacity(), pm->capacity() * (double)sizeof(Photon) / 1048576.0,
+                   pm->pipelined() ? ", the tree in a buffer of the stored photons beside it (--photon-pipeline on)" : "",
                    KdTreeBuilder::bytes_per_photon() + CanonicalOrder::kBytesPerPhoton + (long long)sizeof(Photon),
                    KdTreeBuilder::bytes_per_photon(), CanonicalOrder::kBytesPerPhoton, sizeof(Photon),
                    CanonicalOrder::kBytesPerPath);
+    }
   }
 }
 
@@ -166,9 +170,11 @@ void JobProgress::error_summary(const Film& film, bool target_reached) const {
       const double n = (double)t.passes, trip = t.readback + t.order + t.build + t.upload;
       auto pc = [&](double x) { return 100.0 * x / t.pass; };
       std::fprintf(stderr, "stats: %s: %.3f s a pass, trace %.3f s (%.1f %%), host round trip "
-                   "%.3f s (%.1f %%: read-back %.3f s, order %.3f s, kd build %.3f s, upload %.3f s)\n",
+                   "%.3f s (%.1f %%: read-back %.3f s, order %.3f s, kd build %.3f s, upload %.3f s); "
+                   "%.3f s of it while the device traced the next pass, %.3f s (%.1f %%) with nothing on the device\n",
                    what.c_str(), t.pass / n, t.trace / n, pc(t.trace), trip / n, pc(trip), t.readback / n,
-                   t.order / n, t.build / n, t.upload / n);
+                   t.order / n, t.build / n, t.upload / n, t.overlap / n, (trip - t.overlap) / n,
+                   pc(trip - t.overlap));
     };
     line("photon pass 1 of this run (it allocates the buffers)", pt.first);
     line("photon passes 2-" + std::to_string(1 + pt.later.passes) + " of this run, mean", pt.later);

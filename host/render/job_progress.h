@@ -32,7 +32,7 @@ struct PhotonCutTotals {
 // the later ones.
 struct PhotonPassTimes {
   long long passes = 0;
-  double pass = 0, trace = 0, readback = 0, order = 0, build = 0, upload = 0;
+  double pass = 0, trace = 0, readback = 0, order = 0, build = 0, upload = 0, overlap = 0;
   void add(const PassStats& st) {
     passes += 1;
     pass += st.seconds;
@@ -41,6 +41,7 @@ struct PhotonPassTimes {
     order += st.photon_order_s;
     build += st.photon_build_s;
     upload += st.photon_upload_s;
+    overlap += st.photon_overlap_s;
   }
 };
 struct PhotonTimeTotals {

@@ -235,7 +235,8 @@ JobResult run_render_job(const RenderOptions& opt) {
       }
       if (r.film().passes == fail_pass)
         throw ClError("pass " + std::to_string(fail_pass) + ": simulated device failure (QUASAR_TEST_FAIL_PASS)");
-      PassStats st = r.run_pass(base_pass + rank + k * ranks);
+      const long long next = stop.expects_pass_after(k, t) ? base_pass + rank + (k + 1) * ranks : -1;
+      PassStats st = r.run_pass(base_pass + rank + k * ranks, next);
       t = elapsed() - render_t0;
       double noise = -1.0;
       if (progress.wants_noise(t) || stop.wants_noise()) {

@@ -80,6 +80,11 @@ struct RenderOptions {
   double target_error = 0.0;    // stop once the estimated relMSE (noise) is at most this (0 = off)
   int width = 0, height = 0;    // override the scene camera's resolution (0 = keep)
   bool photon_direct = false;   // direct light from photons instead of next-event estimation
+  // Photon passes overlap (photon/photon_map.h): the next pass's photons are
+  // traced while the host builds this pass's tree (--photon-pipeline):
+  // "on", "off", or "auto" (Renderer::Renderer: on where the device is not
+  // the host's CPU).
+  std::string photon_pipeline = "auto";
   bool fast_math = false;       // -cl-fast-relaxed-math
   std::string features_always;  // resolve_features_always: "" = QUASAR_FEATURES_ALWAYS, "none" = none
   // The BVH the kernels traverse: "4", "8" or "auto" (device/bvh_choice.h);

@@ -48,6 +48,31 @@ PtKernel resolve_pt_kernel(PtKernel k) {
   return kDefaultPtKernel;
 }
 
+bool resolve_photon_pipeline(const std::string& request, const DeviceInfo& dev, std::string* reason) {
+  if (request == "on" || request == "off") {
+    *reason = "--photon-pipeline " + request;
+    return request == "on";
+  }
+  if (request != "auto") throw std::runtime_error("--photon-pipeline " + request + ": expected on, off or auto");
+  // The test suite's second run of some photon tests (CMakeLists.txt, "pipeline:").
+  const char* env = std::getenv("QUASAR_PHOTON_PIPELINE");
+  if (env && *env) {
+    if (std::strcmp(env, "on") && std::strcmp(env, "off"))
+      throw std::runtime_error(std::string("QUASAR_PHOTON_PIPELINE=") + env + ": expected on or off");
+    *reason = std::string("QUASAR_PHOTON_PIPELINE=") + env;
+    return !std::strcmp(env, "on");
+  }
+  // On a CPU device the host's build and the device's tracing share the same
+  // cores: 10^7 photons a pass, six passes, the same wall time either way
+  // (docs/performance.md, "The photon pipeline").
+  if (dev.type & CL_DEVICE_TYPE_CPU) {
+    *reason = "auto: a CPU device, whose cores the build and the tracing share";
+    return false;
+  }
+  *reason = "auto: not a CPU device";
+  return true;
+}
+
 uint32_t resolve_features_always(const std::string& list) {
   std::string from = "--features-always";
   std::string v = list;
@@ -99,6 +124,7 @@ Renderer::Renderer(const Scene& scene, ClContext& cl, const RenderOptions& opt)
     po.capacity = photon_buffer_capacity(opt_);
     po.bdd = opt_.bdd;
     po.sensors = !scene.sensors.empty();
+    po.pipeline = resolve_photon_pipeline(opt_.photon_pipeline, cl.info(), &photon_pipeline_reason_);
     photon_map_ = std::make_unique<PhotonMap>(cl_, *dev_, options, po, &rep);
     builds_.push_back(rep);
     if (!scene.sensors.empty()) illum_ = std::make_unique<IlluminanceMaps>(scene, *dev_);
@@ -197,14 +223,16 @@ RenderParams Renderer::make_params(long long pass) const {
   return p;
 }
 
-void Renderer::photon_pass(long long pass, PassStats& st) {
+void Renderer::photon_pass(long long pass, long long next_pass, PassStats& st) {
   auto t0 = std::chrono::steady_clock::now();
   PhotonMap::Deposited deposited;
   if (illum_)
     deposited = [&](std::vector<Photon>& ph, const std::vector<int>& prims) {
       illum_->add_pass(ph, prims, opt_.photon_direct);
     };
-  PhotonPassCounts c = photon_map_->trace(make_params(pass), pass, deposited);
+  RenderParams next{};
+  if (next_pass >= 0) next = make_params(next_pass);
+  PhotonPassCounts c = photon_map_->trace(make_params(pass), pass, deposited, next_pass >= 0 ? &next : nullptr, next_pass);
   st.photons_emitted = c.emitted;
   st.photons_stored = c.stored;
   st.photons_cut = c.cut;
@@ -215,6 +243,8 @@ void Renderer::photon_pass(long long pass, PassStats& st) {
   st.photon_order_s = c.order_s;
   st.photon_build_s = c.build_s;
   st.photon_upload_s = c.upload_s;
+  st.photon_overlap_s = c.overlap_s;
+  st.photon_wait_s = c.wait_s;
   st.photon_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 
@@ -276,13 +306,13 @@ std::vector<float> Renderer::first_hits() {
   return out;
 }
 
-PassStats Renderer::run_pass(long long index) {
+PassStats Renderer::run_pass(long long index, long long next_index) {
   auto t0 = std::chrono::steady_clock::now();
   PassStats st;
   st.pass = index;
   st.radius = radius_for_pass(st.pass);
   try {
-    if (uses_photons(opt_.method)) photon_pass(st.pass, st);
+    if (uses_photons(opt_.method)) photon_pass(st.pass, next_index, st);
     camera_pass(st.pass, st);
   } catch (const cl::Error& e) {
     throw_cl("pass " + std::to_string(st.pass) + " on " + cl_.info().name, e);

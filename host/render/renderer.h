@@ -26,6 +26,9 @@ struct PassStats {
   // Of which (photon/photon_map.h, PhotonPassCounts): the kernel, and the
   // round trip through the host: read-back, canonical order, build, upload.
   double photon_trace_s = 0, photon_readback_s = 0, photon_order_s = 0, photon_build_s = 0, photon_upload_s = 0;
+  // Of order and build, the seconds the device traced the next pass's photons
+  // meanwhile; the host's wait for them before the upload (PhotonPassCounts).
+  double photon_overlap_s = 0, photon_wait_s = 0;
   long long photons_emitted = 0, photons_stored = 0;
   // Photon paths a user max_depth ended, their power in units of an emitted
   // photon's (kernels/shared/types.h, PHOTON_STAT_*), and paths that reached
@@ -43,8 +46,10 @@ class Renderer {
 
   // One pass, numbered `index` (its random numbers and gather radius depend
   // on it; film().next_pass and above are unused); adds its samples to the
-  // film. Without an index: the film's next_pass.
-  PassStats run_pass(long long index);
+  // film. Without an index: the film's next_pass. `next_index` >= 0: the
+  // pass expected next, whose photons may be traced during this one (the
+  // photon pipeline; a different pass next only costs that trace).
+  PassStats run_pass(long long index, long long next_index = -1);
   PassStats run_pass() { return run_pass(film_.next_pass); }
 
   Film& film() { return film_; }
@@ -63,6 +68,8 @@ class Renderer {
   // photon methods) and why, where the request could not be followed.
   const std::string& pt_kernel_used() const { return pt_kernel_used_; }
   const std::string& pt_kernel_note() const { return pt_kernel_note_; }
+  // Whether photon passes overlap (the photon pipeline) and why; "" for the path tracer.
+  const std::string& photon_pipeline_reason() const { return photon_pipeline_reason_; }
   // First hits through pixel centres: 7 floats per pixel (material index or
   // -1, position, geometric normal), from kernels/aov.cl.
   std::vector<float> first_hits();
@@ -78,7 +85,7 @@ class Renderer {
 
  private:
   void camera_pass(long long pass, PassStats& st);
-  void photon_pass(long long pass, PassStats& st);
+  void photon_pass(long long pass, long long next_pass, PassStats& st);
   RenderParams make_params(long long pass) const;
 
   const Scene& scene_;
@@ -95,13 +102,17 @@ class Renderer {
   std::unique_ptr<PhotonMap> photon_map_;   // photon methods only
   std::unique_ptr<IlluminanceMaps> illum_;  // sensor meshes, photon methods only
   std::unique_ptr<WavefrontTracer> wavefront_;  // the path tracer in stages (--pt-kernel wavefront)
-  std::string pt_kernel_used_, pt_kernel_note_;
+  std::string pt_kernel_used_, pt_kernel_note_, photon_pipeline_reason_;
   int tile_pixels_ = 0;
   size_t local_size_ = 64;
   std::vector<BuildReport> builds_;
   double base_radius_ = 0.0;
   int camera_medium_ = -1;  // Scene::media index the camera is in (parity test), -1 none
 };
+
+// --photon-pipeline on|off|auto for device `dev`: whether photon passes
+// overlap, and why in `reason`. Throws on another request.
+bool resolve_photon_pipeline(const std::string& request, const DeviceInfo& dev, std::string* reason);
 
 // Set by SIGINT/SIGTERM: the loop finishes the pass in flight and stops.
 extern std::atomic<int> g_interrupt_signal;

@@ -48,6 +48,13 @@ void StopPolicy::after_pass(double pass_seconds, long long film_passes, double n
     reached_target_ = noise_rel_mse >= 0 && film_passes >= kTargetErrorMinPasses && noise_rel_mse <= target_error_;
 }
 
+bool StopPolicy::expects_pass_after(long long k, double t) const {
+  if (reached_target_ || g_interrupt_signal.load() != 0) return false;
+  if (passes_ >= 0) return k + 1 < passes_;
+  if (Comm::root() && time_s_ > 0) return last_pass_ > 0 && t + 1.5 * last_pass_ < time_s_;
+  return true;
+}
+
 double StopPolicy::eta(long long k, double t) const {
   return passes_ >= 0 ? t / (double)(k + 1) * (double)(passes_ - k - 1) : std::max(0.0, time_s_ - t);
 }

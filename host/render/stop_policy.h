@@ -34,6 +34,12 @@ class StopPolicy {
   // estimate (relMSE, < 0 unknown) when wants_noise().
   void after_pass(double pass_seconds, long long film_passes, double noise_rel_mse);
   bool wants_noise() const { return target_error_ > 0; }
+  // Whether pass k + 1 is expected to run, asked before pass k at t (the
+  // photon pipeline traces its photons during pass k): exact with --spp;
+  // with --time once a pass's length is known, if the budget will still hold
+  // it by stop_before's rule; with --target-error and on ranks that rank 0
+  // stops, yes (at most one pass's photons are traced in vain).
+  bool expects_pass_after(long long k, double t) const;
   bool reached_target() const { return reached_target_; }
   // Seconds to the spp or time budget after pass k at t.
   double eta(long long k, double t) const;

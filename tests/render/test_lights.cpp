@@ -215,7 +215,7 @@ TEST(SpotLight, PhotonsIntoSensorSphere) {
   o.seed = render_seed(41);
   Renderer r(scene, test_context(), o);
   const int passes = 2;
-  for (int k = 0; k < passes; ++k) r.run_pass();
+  for (int k = 0; k < passes; ++k) r.run_pass(k, k + 1 < passes ? k + 1 : -1);  // the next announced (photon pipeline)
   auto rows = r.illuminance()->rows(0);
   const double I = 3.0, c = 35 * M_PI / 180, b = 10 * M_PI / 180;
   const vec3 P = v3(0.3f, -0.2f, 0.1f), axis = vnormalize(v3(0.2f, 1.0f, 0.4f));
