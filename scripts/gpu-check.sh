@@ -99,4 +99,18 @@ for m in "pt" "standard --bdd 1"; do
   done
 done
 [[ -z "$gpu_index" ]] && echo "gpu-check: no GPU found: timing on PoCL only"
+
+# ---- the photon pipeline on the GPU: 2 x 10^6 photons a pass, 6 passes, off then on ------------
+# (--photon-pipeline: the next pass's photons traced while the host builds the kd-tree; auto is on
+# for GPUs, unmeasured until this runs; docs/performance.md "The photon pipeline")
+if [[ -n "$gpu_index" ]]; then
+  echo
+  for p in off on; do
+    t0=$(date +%s.%N)
+    timeout 60 "$BIN" render scenes/cornell_box.json --method standard --photons 2000000 --spp 6 --width 256 \
+      --height 256 --seed 7 --device "$gpu_index" --photon-pipeline $p --stats --quiet --out "$vendors/p$p.exr" 2>&1 |
+      grep "photon passes 2-" | sed "s/^stats: /pipeline $p: /"
+    echo "pipeline $p: wall $(awk -v a="$t0" -v b="$(date +%s.%N)" 'BEGIN {printf "%.2f s", b - a}')"
+  done
+fi
 exit $rc

@@ -181,6 +181,40 @@ void PhotonMap::reserve_tree(long long n) {
   tree_capacity_ = cap;
 }
 
+void PhotonMap::order_and_build(long long n, const Deposited& deposited, PhotonPassCounts& c,
+                                std::chrono::steady_clock::time_point& t) {
+  if (deposited) deposited(photons_, prims_);
+  // The records into canonical order (photon_order.h), their ordering fields
+  // cleared by the build.
+  order_.compute(photons_, n);
+  // The faster layout for this BDD (bench/bench_tags, docs/method-notes.md):
+  // at BDD 0 every camera vertex needs all components, and one tree holding
+  // every tag is walked once (tag_start[0] = -1); at BDD >= 1 the vertices
+  // before BDD need E0 and Eqc only, and one tree per component wins: photons
+  // grouped by tag (canonical order kept within each group), each group its
+  // own left-balanced tree (RenderParams.tag_start).
+  const long long stored = (long long)photons_.size();
+  if (opt_.bdd == 0) {
+    tag_start_[0] = -1;
+    tag_start_[1] = tag_start_[2] = 0;
+    tag_start_[3] = (int)stored;
+  } else {
+    order_.group_by_tag(photons_);
+    for (int t = 0; t < 4; ++t) tag_start_[t] = order_.tag_start(t);
+  }
+  order_.gather(photons_, tree_);
+  c.order_s = seconds_since(t);
+  photons_.resize((size_t)stored);
+  if (opt_.bdd == 0) {
+    builder_.build(tree_.data(), stored, photons_.data(), PHOTON_TAG_MASK);
+  } else {
+    for (int t = 0; t < 3; ++t)
+      builder_.build(tree_.data() + tag_start_[t], tag_start_[t + 1] - tag_start_[t], photons_.data() + tag_start_[t],
+                     PHOTON_TAG_MASK);
+  }
+  c.build_s = seconds_since(t);
+}
+
 PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposited& deposited, const RenderParams* next,
                                   long long next_pass) {
   auto& q = cl_.queue();
@@ -217,36 +251,7 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
   // while the host orders and builds this pass's tree.
   const bool ahead = opt_.pipeline && next && next_pass >= 0;
   if (ahead) launch(*next, next_pass);
-  if (deposited) deposited(photons_, prims_);
-  // The records into canonical order (photon_order.h), their ordering fields
-  // cleared by the build.
-  order_.compute(photons_, n);
-  // The faster layout for this BDD (bench/bench_tags, docs/method-notes.md):
-  // at BDD 0 every camera vertex needs all components, and one tree holding
-  // every tag is walked once (tag_start[0] = -1); at BDD >= 1 the vertices
-  // before BDD need E0 and Eqc only, and one tree per component wins: photons
-  // grouped by tag (canonical order kept within each group), each group its
-  // own left-balanced tree (RenderParams.tag_start).
-  const long long stored = (long long)photons_.size();
-  if (opt_.bdd == 0) {
-    tag_start_[0] = -1;
-    tag_start_[1] = tag_start_[2] = 0;
-    tag_start_[3] = (int)stored;
-  } else {
-    order_.group_by_tag(photons_);
-    for (int t = 0; t < 4; ++t) tag_start_[t] = order_.tag_start(t);
-  }
-  order_.gather(photons_, tree_);
-  c.order_s = seconds_since(t);
-  photons_.resize((size_t)stored);
-  if (opt_.bdd == 0) {
-    builder_.build(tree_.data(), stored, photons_.data(), PHOTON_TAG_MASK);
-  } else {
-    for (int t = 0; t < 3; ++t)
-      builder_.build(tree_.data() + tag_start_[t], tag_start_[t + 1] - tag_start_[t], photons_.data() + tag_start_[t],
-                     PHOTON_TAG_MASK);
-  }
-  c.build_s = seconds_since(t);
+  order_and_build(n, deposited, c, t);
   if (ahead) {
     // The host's part since the launch, against the device time of the
     // launches it overlapped (waiting for them: the upload would anyway, in

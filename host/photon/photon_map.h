@@ -101,6 +101,10 @@ class PhotonMap {
   // Waits for the launches in flight: their counters into `c`, their device
   // time added to c.trace_s; returns the photons deposited.
   cl_uint wait_launches(PhotonPassCounts& c);
+  // The records read back into canonical order and their tree (photons_),
+  // the seconds into c.order_s and c.build_s, timed from t.
+  void order_and_build(long long n, const Deposited& deposited, PhotonPassCounts& c,
+                       std::chrono::steady_clock::time_point& t);
   // The tree buffer holds at least `n` photons.
   void reserve_tree(long long n);
 
