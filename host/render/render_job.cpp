@@ -68,10 +68,12 @@ static RenderOptions resolve_options(const RenderOptions& opt, const Scene& scen
   if (o.spp_per_pass <= 0) {
     const int w = o.width > 0 ? o.width : scene.camera.width, h = o.height > 0 ? o.height : scene.camera.height;
     o.spp_per_pass = scene.render_defaults.value("spp_per_pass", default_spp_per_pass(o, (long long)w * h));
-    // --time alone (not --target-error, not under mpirun): the pass may
-    // grow after the first to what --spp would allow (grown_spp_per_pass).
+    // --time alone (not --target-error): the pass may grow after the first
+    // to what --spp would allow (grown_spp_per_pass); under mpirun each rank
+    // by its own first pass (the film's moments are weighted by each pass's
+    // samples, so ranks with passes of other sizes reduce alike).
     if (!scene.render_defaults.contains("spp_per_pass") && o.method == Method::PathTrace && o.time_s > 0 &&
-        o.target_error <= 0 && !Comm::distributed()) {
+        o.target_error <= 0) {
       RenderOptions with_spp = o;
       with_spp.spp = 1 << 30;
       o.spp_per_pass_max = default_spp_per_pass(with_spp, (long long)w * h);
@@ -97,6 +99,19 @@ std::string join_lines(const std::vector<std::string>& v) {
 }
 
 }  // namespace
+
+bool adopt_checkpoint_pass_size(const RenderOptions& given, const Scene& scene, const Checkpoint& ck,
+                                RenderOptions& o) {
+  if (given.spp_per_pass > 0 || scene.render_defaults.contains("spp_per_pass")) return false;
+  const int n = ck.header.value("spp_per_pass", 0);
+  if (n <= 0 || n == o.spp_per_pass) return false;
+  // With --spp the passes left must make up the samples exactly (else the
+  // mismatch names the --spp-per-pass that continues the checkpoint anyway).
+  if (o.spp > 0 && (o.spp <= ck.film.samples || (o.spp - ck.film.samples) % n != 0)) return false;
+  o.spp_per_pass = n;
+  if (o.spp_per_pass_max > 0) o.spp_per_pass_max = std::max(o.spp_per_pass_max, n);
+  return true;
+}
 
 namespace {
 
@@ -131,6 +146,13 @@ void set_up(const RenderOptions& opt_in, Setup& s) {
   if (Comm::root()) s.header = checkpoint_header(opt, s.width, s.height);
   if (Comm::root() && !opt.resume.empty()) {
     s.resumed = read_checkpoint(opt.resume);
+    const int default_pass = s.opt.spp_per_pass;
+    if (adopt_checkpoint_pass_size(opt_in, *s.scene, s.resumed, s.opt)) {
+      s.header = checkpoint_header(s.opt, s.width, s.height);
+      if (!opt_in.quiet)
+        std::fprintf(stderr, "note: resuming with the checkpoint's %d samples a pass (this render's default: %d)\n",
+                     s.opt.spp_per_pass, default_pass);
+    }
     std::vector<std::string> diff = checkpoint_mismatches(s.resumed.header, s.header);
     if (!diff.empty())
       throw CheckpointError(opt.resume + ": the checkpoint is of a different render; differences:" + join_lines(diff));
@@ -190,6 +212,14 @@ JobResult run_render_job(const RenderOptions& opt) {
   install_interrupt_handlers();
   if (root && !opt.resume.empty()) r.film() = std::move(setup.resumed.film);
 
+  // Rank 0 may have taken the checkpoint's pass size (adopt_checkpoint_pass_size):
+  // every rank renders passes of that size.
+  long long pass_size = setup.opt.spp_per_pass;
+  Comm::broadcast(&pass_size, 1);
+  if (pass_size != setup.opt.spp_per_pass) {
+    setup.opt.spp_per_pass = (int)pass_size;
+    r.set_spp_per_pass((int)pass_size);
+  }
   RenderOptions o = setup.opt;
   o.quiet = opt.quiet || !root;  // rank 0 alone reports
   // The pass numbers: resumed renders start after the checkpoint's, and

@@ -5,9 +5,11 @@
 #include <stdexcept>
 #include <string>
 
+#include "render/checkpoint.h"
 #include "render/film.h"
 #include "render/job_output.h"
 #include "render/render_options.h"
+#include "scene/scene.h"
 
 namespace quasar {
 
@@ -37,6 +39,15 @@ int default_spp_per_pass(const RenderOptions& opt, long long pixels);
 // larger passes (the error budget's passes), up to `max_spp`. Returns the
 // new samples a pass (spp where nothing fits).
 int grown_spp_per_pass(int spp, double pass_s, double left_s, int max_spp);
+
+// A resume where neither --spp-per-pass (`given`) nor the scene's render
+// block names the pass size continues the checkpoint's passes: the default
+// follows --spp, so resuming a 256-spp render to 1024 spp would otherwise
+// differ in the pass size alone and be refused. Sets o.spp_per_pass to the
+// checkpoint's and returns true where that size differs from o's and, with
+// --spp, the samples left are whole passes of it.
+bool adopt_checkpoint_pass_size(const RenderOptions& given, const Scene& scene, const Checkpoint& ck,
+                                RenderOptions& o);
 
 // Thrown on ranks other than 0 when another rank's error stopped the run
 // before its first pass: rank 0 reports the error; the others exit with

@@ -189,6 +189,45 @@ TEST(Mpi, TimeIsOneBudgetForTheJob) {
   EXPECT_LT(seconds, 3.0) << p.err;
 }
 
+// Without --spp-per-pass: under --time the path tracer's pass grows after
+// the first on every rank (render_job.h, grown_spp_per_pass), and a resume
+// continues the checkpoint's pass size on every rank (rank 0 reads it and
+// tells the others: adopt_checkpoint_pass_size), the image that of one
+// process rendering the same passes.
+TEST(Mpi, DefaultPassSizeGrowsAndResumesOnEveryRank) {
+  Workdir w("quasar_mpi_");
+  auto args = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> a = {"render", w.scene, "--out", out};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  Proc t = mpirun(w, 2, args(w / "t.exr", {"--time", "3", "--width", "16", "--height", "16", "--log", "json",
+                                           "--checkpoint", w / "t.ckpt"}));
+  ASSERT_EQ(t.rc, 0) << t.err;
+  std::vector<int> spp;
+  std::istringstream lines(t.out);
+  for (std::string line; std::getline(lines, line);) spp.push_back(nlohmann::json::parse(line)["spp"]);
+  ASSERT_GE(spp.size(), 3u) << t.out;
+  EXPECT_EQ(spp[0], 16);
+  EXPECT_GT(spp[1] - spp[0], 16) << "rank 0's pass grew after the first: " << t.out;
+  Checkpoint ck = read_checkpoint(w / "t.ckpt");
+  EXPECT_GT(ck.film.samples, spp.back()) << "the other rank's passes are in the film too";
+  expect_finite_nonzero(w / "t.exr");
+
+  Proc part = single(w, args(w / "part.exr", {"--spp", "16", "--checkpoint", w / "part.ckpt", "--quiet"}));
+  Proc full = single(w, args(w / "full.exr", {"--spp", "64", "--spp-per-pass", "2", "--quiet"}));
+  ASSERT_EQ(part.rc, 0) << part.err;
+  ASSERT_EQ(full.rc, 0) << full.err;
+  Proc res = mpirun(w, 2, args(w / "res.exr", {"--spp", "64", "--resume", w / "part.ckpt", "--checkpoint",
+                                               w / "res.ckpt"}));
+  ASSERT_EQ(res.rc, 0) << res.err;
+  EXPECT_NE(res.err.find("resuming with the checkpoint's 2 samples a pass"), std::string::npos) << res.err;
+  EXPECT_LE(max_rel_diff(w / "res.exr", w / "full.exr"), 1e-6);
+  Checkpoint rk = read_checkpoint(w / "res.ckpt");
+  EXPECT_EQ(rk.film.samples, 64);
+  EXPECT_EQ(rk.film.passes, 32);
+}
+
 // Numbers of a CSV file, in order (text fields skipped).
 std::vector<double> csv_numbers(const std::string& path) {
   std::vector<double> out;

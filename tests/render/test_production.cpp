@@ -154,6 +154,42 @@ TEST(Production, SamplesPerPassDefaultAndOverrides) {
   EXPECT_EQ(spp, 32);
 }
 
+// A resume without --spp-per-pass continues the checkpoint's pass size
+// where the default for the new --spp differs (render_job.h,
+// adopt_checkpoint_pass_size): 16 spp are 8 passes of 2, continued to 64 spp
+// in passes of 2 (the default for 64 would be 8), bit for bit the render of
+// 64 spp at 2 a pass. Where the samples left are not whole passes of it, the
+// resume is refused and names the option that continues it.
+TEST(Production, ResumeContinuesTheCheckpointsPassSize) {
+  Workdir w;
+  auto args = [&](const std::string& out, std::vector<std::string> extra) {
+    std::vector<std::string> a = {"render", w.scene, "--out", out, "--quiet"};
+    a.insert(a.end(), extra.begin(), extra.end());
+    return a;
+  };
+  Proc part = run(w, args(w / "part.exr", {"--spp", "16", "--checkpoint", w / "part.ckpt"}));
+  ASSERT_EQ(part.rc, 0) << part.err;
+  ASSERT_EQ(read_checkpoint(w / "part.ckpt").film.passes, 8);
+  Proc full = run(w, args(w / "full.exr", {"--spp", "64", "--spp-per-pass", "2"}));
+  ASSERT_EQ(full.rc, 0) << full.err;
+  std::vector<std::string> res_args = {"render", w.scene, "--out", w / "res.exr", "--spp", "64", "--resume",
+                                       w / "part.ckpt", "--log", "json"};
+  Proc res = run(w, res_args);
+  ASSERT_EQ(res.rc, 0) << res.err;
+  EXPECT_NE(res.err.find("note: resuming with the checkpoint's 2 samples a pass (this render's default: 8)"),
+            std::string::npos) << res.err;
+  int records = 0;
+  std::istringstream lines(res.out);
+  for (std::string line; std::getline(lines, line);) records += 1;
+  EXPECT_EQ(records, 24) << "48 samples left in passes of 2";
+  expect_bit_identical(w / "res.exr", w / "full.exr");
+  // To 65 spp instead (the default there: 5 a pass): 49 samples are not whole passes of 2.
+  Proc refused = run(w, args(w / "x.exr", {"--spp", "65", "--resume", w / "part.ckpt"}));
+  EXPECT_NE(refused.rc, 0);
+  EXPECT_NE(refused.err.find("(give --spp-per-pass 2 to continue it)"), std::string::npos) << refused.err;
+  EXPECT_FALSE(fs::exists(w / "x.exr"));
+}
+
 // With --time (and no pass size given) the path tracer's pass starts at 16
 // and grows once the first pass shows that the budget holds eight larger
 // ones (render_job.h, grown_spp_per_pass); a pass size given stays.
