@@ -155,24 +155,22 @@ endforeach()
 # not run twice: PathWavefront.* checks that the wavefront image equals the
 # megakernel's bit for bit (all 24 path-tracer tests through it took 1 640 s
 # of test time on the loaded 2-core machine, beyond CI's budget).
-set(WAVEFRONT_TESTS "PathTracer.WhiteFurnace:EnvironmentLight.WhiteFurnaceBox:SpotLight.OverLambertianPlane"
-    ":MitsubaImport.CornellMatchesMitsuba:MitsubaImport.RoughDielectricBoxMatchesMitsuba:Production.CheckpointResumeIsBitIdenticalPathTracer")
-string(REPLACE ";" "" WAVEFRONT_TESTS "${WAVEFRONT_TESTS}")
-gtest_discover_tests(test_render TEST_PREFIX "wavefront:" TEST_FILTER "${WAVEFRONT_TESTS}"
-                     PROPERTIES LABELS render ENVIRONMENT QUASAR_PT_KERNEL=wavefront DISCOVERY_TIMEOUT 120
-                     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+# test_render's tests named in FILTER ("A.x:B.y"), once more as "PREFIX<test>" with ENV set.
+function(quasar_rerun_render_tests prefix filter env)
+  gtest_discover_tests(test_render TEST_PREFIX "${prefix}" TEST_FILTER "${filter}"
+                       PROPERTIES LABELS render ENVIRONMENT "${env}" DISCOVERY_TIMEOUT 120
+                       WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+endfunction()
+quasar_rerun_render_tests("wavefront:" "PathTracer.WhiteFurnace:EnvironmentLight.WhiteFurnaceBox:SpotLight.OverLambertianPlane:MitsubaImport.CornellMatchesMitsuba:MitsubaImport.RoughDielectricBoxMatchesMitsuba:Production.CheckpointResumeIsBitIdenticalPathTracer"
+                          QUASAR_PT_KERNEL=wavefront)
 
 # Some photon-method tests once more with the photon pipeline on (photon/photon_map.h; on CPU
 # devices it is off by default, QUASAR_PHOTON_PIPELINE turns it on), as "pipeline:<test>": a
 # resumed standard render bit for bit, the quasi-specular split's absence, photon direct light,
 # photons into a sensor sphere, the Cornell box against Mitsuba. PhotonPipeline.* (always on)
 # checks that its images equal those of passes one after the other, bit for bit.
-set(PIPELINE_TESTS "Production.CheckpointResumeIsBitIdenticalStandardMethod:QuasiSpecular.SameAsStandardWithoutSplit"
-    ":StandardMethod.PhotonDirectAgreesWithNextEvent:SpotLight.PhotonsIntoSensorSphere:MitsubaImport.CornellPhotonsMatchMitsuba")
-string(REPLACE ";" "" PIPELINE_TESTS "${PIPELINE_TESTS}")
-gtest_discover_tests(test_render TEST_PREFIX "pipeline:" TEST_FILTER "${PIPELINE_TESTS}"
-                     PROPERTIES LABELS render ENVIRONMENT QUASAR_PHOTON_PIPELINE=on DISCOVERY_TIMEOUT 120
-                     WORKING_DIRECTORY ${CMAKE_SOURCE_DIR})
+quasar_rerun_render_tests("pipeline:" "Production.CheckpointResumeIsBitIdenticalStandardMethod:QuasiSpecular.SameAsStandardWithoutSplit:StandardMethod.PhotonDirectAgreesWithNextEvent:SpotLight.PhotonsIntoSensorSphere:MitsubaImport.CornellPhotonsMatchMitsuba"
+                          QUASAR_PHOTON_PIPELINE=on)
 
 # Benchmarks are programs, not tests; scripts/bench-*.sh run them.
 file(GLOB BENCH_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/bench/*.cpp)

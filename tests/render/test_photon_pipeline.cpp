@@ -47,14 +47,14 @@ void expect_same_run(const PipelineRun& on, const PipelineRun& off) {
   EXPECT_EQ(on.illuminance, off.illuminance);
 }
 
-Scene small_scene(const std::string& path) {
+Scene pipeline_scene(const std::string& path) {
   Scene s = load_scene(path);
   s.camera.width = 24;
   s.camera.height = 24;
   return s;
 }
 
-RenderOptions photon_options(Method m, int bdd, long long photons) {
+RenderOptions pipeline_options(Method m, int bdd, long long photons) {
   RenderOptions o;
   o.method = m;
   o.bdd = bdd;
@@ -66,10 +66,10 @@ RenderOptions photon_options(Method m, int bdd, long long photons) {
 const std::vector<long long> kOrder = {0, 1, 2}, kAnnounced = {1, 2, -1};
 
 TEST(PhotonPipeline, SameImagesAsPassesOneAfterTheOther) {
-  const Scene s = small_scene(scene_path("cornell_box.json"));
+  const Scene s = pipeline_scene(scene_path("cornell_box.json"));
   for (int bdd : {1, 0}) {
     SCOPED_TRACE("bdd " + std::to_string(bdd));
-    RenderOptions o = photon_options(bdd ? Method::Standard : Method::QuasiSpecular, bdd, 20000);
+    RenderOptions o = pipeline_options(bdd ? Method::Standard : Method::QuasiSpecular, bdd, 20000);
     PipelineRun on = run_passes(s, o, true, kOrder, kAnnounced), off = run_passes(s, o, false, kOrder, kAnnounced);
     expect_same_run(on, off);
     EXPECT_GT(on.overlap_s, 0.0) << "no pass's photons were traced during the pass before";
@@ -77,7 +77,7 @@ TEST(PhotonPipeline, SameImagesAsPassesOneAfterTheOther) {
     EXPECT_GT(on.photons.size(), 1000u);
   }
   // The comparison can fail: another seed's film differs.
-  RenderOptions o = photon_options(Method::Standard, 1, 20000);
+  RenderOptions o = pipeline_options(Method::Standard, 1, 20000);
   PipelineRun a = run_passes(s, o, true, kOrder, kAnnounced);
   o.seed += 1;
   PipelineRun b = run_passes(s, o, true, kOrder, kAnnounced);
@@ -88,8 +88,8 @@ TEST(PhotonPipeline, SameImagesAsPassesOneAfterTheOther) {
 // capacity); a pass announced but not run next is discarded, and the pass
 // run instead is traced afresh.
 TEST(PhotonPipeline, OverflowAndAWrongAnnouncementKeepTheImages) {
-  const Scene s = small_scene(scene_path("cornell_box.json"));
-  RenderOptions o = photon_options(Method::Standard, 1, 20000);
+  const Scene s = pipeline_scene(scene_path("cornell_box.json"));
+  RenderOptions o = pipeline_options(Method::Standard, 1, 20000);
   o.max_stored = 500;
   PipelineRun on = run_passes(s, o, true, kOrder, kAnnounced), off = run_passes(s, o, false, kOrder, kAnnounced);
   expect_same_run(on, off);
@@ -101,9 +101,9 @@ TEST(PhotonPipeline, OverflowAndAWrongAnnouncementKeepTheImages) {
 }
 
 TEST(PhotonPipeline, SensorMeshesSeeTheSamePhotons) {
-  const Scene s = small_scene(std::string(QUASAR_SOURCE_DIR) + "/tests/data/sensor_dome.json");
+  const Scene s = pipeline_scene(std::string(QUASAR_SOURCE_DIR) + "/tests/data/sensor_dome.json");
   ASSERT_EQ(s.sensors.size(), 1u);
-  RenderOptions o = photon_options(Method::Standard, 0, 50000);
+  RenderOptions o = pipeline_options(Method::Standard, 0, 50000);
   PipelineRun on = run_passes(s, o, true, kOrder, kAnnounced), off = run_passes(s, o, false, kOrder, kAnnounced);
   ASSERT_FALSE(on.illuminance.empty());
   expect_same_run(on, off);
