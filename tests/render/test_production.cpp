@@ -37,10 +37,13 @@ using namespace quasar;
 using namespace quasar::test;
 
 
-TEST(Production, SigintWritesTheImageSoFarAndExits130) {
-  Workdir w;
+// Renders with `extra` under a 60 s budget, sends SIGINT 2 s after the first
+// pass, and checks the exit status, the image and the checkpoint written on
+// the way out.
+void expect_interrupt_keeps_the_passes(const Workdir& w, const std::vector<std::string>& extra) {
   std::vector<std::string> args = {kQuasar};
   for (auto& a : render_args(w, w / "int.exr", {"--time", "60", "--checkpoint", w / "int.ckpt"})) args.push_back(a);
+  args.insert(args.end(), extra.begin(), extra.end());
   if (std::getenv("QUASAR_TEST_DEVICE")) args.insert(args.end(), {"--device", std::getenv("QUASAR_TEST_DEVICE")});
   Child c = spawn(args, w / "out.txt", w / "err.txt");
   // Wait for the first progress line (the first pass is done), then ~2 s more.
@@ -58,6 +61,18 @@ TEST(Production, SigintWritesTheImageSoFarAndExits130) {
   EXPECT_GE(ck.film.passes, 1);
   std::vector<float> img = image_layer(read_image(w / "int.exr"), "");
   EXPECT_EQ(ck.film.layer(LAYER_BEAUTY), img);
+}
+
+TEST(Production, SigintWritesTheImageSoFarAndExits130) {
+  Workdir w;
+  expect_interrupt_keeps_the_passes(w, {});
+}
+
+// The same with photon passes overlapping (photon/photon_map.h): the next
+// pass's photons are in flight when the signal stops the loop.
+TEST(Production, SigintDuringThePhotonPipeline) {
+  Workdir w;
+  expect_interrupt_keeps_the_passes(w, {"--method", "standard", "--photons", "200000", "--photon-pipeline", "on"});
 }
 
 TEST(Production, CheckpointResumeIsBitIdenticalPathTracer) {
