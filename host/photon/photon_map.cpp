@@ -44,15 +44,20 @@ void PhotonMap::check_memory(long long capacity) const {
     throw ClError(m);
   }
   const bool cpu = (d.type & CL_DEVICE_TYPE_CPU) != 0;
+  // A CPU device's buffers are host memory: the trace buffer, and with the
+  // pipeline the tree buffer beside it.
+  const long long device_copies = cpu ? (opt_.pipeline ? 2 : 1) : 0;
   const long long per_photon = 2 * (long long)sizeof(Photon) + KdTreeBuilder::bytes_per_photon() +
-                               CanonicalOrder::kBytesPerPhoton + (cpu ? (long long)sizeof(Photon) : 0);
+                               CanonicalOrder::kBytesPerPhoton + device_copies * (long long)sizeof(Photon);
   const double host = (double)capacity * (double)per_photon + (double)opt_.photons * CanonicalOrder::kBytesPerPath;
   const double phys = (double)sysconf(_SC_PHYS_PAGES) * (double)sysconf(_SC_PAGE_SIZE);
   if (phys > 0 && host > phys) {
     char m[400];
     std::snprintf(m, sizeof m, "host out of memory: a photon map of %lld photons needs %.1f MiB (%lld bytes per "
                   "photon: records read back, kd-tree, build scratch%s), this machine has %.1f MiB (fewer --photons, "
-                  "or --max-stored)", capacity, host / mib, per_photon, cpu ? ", the CPU device's buffer" : "", phys / mib);
+                  "or --max-stored)", capacity, host / mib, per_photon,
+                  device_copies == 2 ? ", the CPU device's trace and tree buffers" : device_copies ? ", the CPU device's buffer" : "",
+                  phys / mib);
     throw ClError(m);
   }
 }
