@@ -171,6 +171,8 @@ void PhotonMap::reserve_tree(long long n) {
   const long long cap = n + n / 8 + 1024;  // room for the next passes' spread
   const DeviceInfo& d = cl_.info();
   const double mib = 1048576.0, bytes = (double)cap * sizeof(Photon);
+  // allocated_bytes() still counts a tree buffer this replaces: on a regrowth
+  // the check is conservative by that much.
   if ((double)cl_.allocated_bytes() + bytes > (double)d.global_mem) {
     char m[360];
     std::snprintf(m, sizeof m, "device out of memory: the photon tree of %lld photons (%.1f MiB) beside the other "
@@ -263,7 +265,7 @@ PhotonPassCounts PhotonMap::trace(RenderParams p, long long pass, const Deposite
     // the queue behind them).
     const double host_s = std::chrono::duration<double>(t - flight_.launched).count();
     if (!flight_.kernels.empty()) flight_.kernels.back().wait();
-    c.wait_s = seconds_since(t);
+    seconds_since(t);  // the wait: the device was the slower side
     c.overlap_s = std::min(host_s, device_seconds(flight_.kernels));
   }
   const cl::Buffer& dst = opt_.pipeline ? (reserve_tree((long long)photons_.size()), tree_buf_) : buf_;

@@ -51,10 +51,10 @@ struct PhotonPassCounts {
   // canonical order (and the `deposited` callback), the kd-tree build, the
   // upload. `overlap_s`: of order and build, the seconds the device spent
   // tracing the next pass meanwhile (the pipeline; 0 without it), bounded
-  // by the host's time from that launch to the upload; `wait_s`: the host's
-  // wait for that trace before the upload (not part of the round trip).
+  // by the host's time from that launch to the end of the build (the host's wait for
+  // that trace before the upload is in none of these).
   double trace_s = 0, readback_s = 0, order_s = 0, build_s = 0, upload_s = 0;
-  double overlap_s = 0, wait_s = 0;
+  double overlap_s = 0;
   // Paths a user max_depth ended, their power in units of an emitted
   // photon's, and paths that reached the safety bound (kernels/shared/path_depth.h).
   long long cut = 0, safety = 0;

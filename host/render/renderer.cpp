@@ -63,8 +63,8 @@ bool resolve_photon_pipeline(const std::string& request, const DeviceInfo& dev, 
     return !std::strcmp(env, "on");
   }
   // On a CPU device the host's build and the device's tracing share the same
-  // cores: 10^7 photons a pass, six passes, the same wall time either way
-  // (docs/performance.md, "The photon pipeline").
+  // cores: 10^7 photons a pass, six passes, the whole render took 6-26 %
+  // longer with the pipeline on (docs/performance.md, "Session 14").
   if (dev.type & CL_DEVICE_TYPE_CPU) {
     *reason = "auto: a CPU device, whose cores the build and the tracing share";
     return false;
@@ -244,7 +244,6 @@ void Renderer::photon_pass(long long pass, long long next_pass, PassStats& st) {
   st.photon_build_s = c.build_s;
   st.photon_upload_s = c.upload_s;
   st.photon_overlap_s = c.overlap_s;
-  st.photon_wait_s = c.wait_s;
   st.photon_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
 }
 

@@ -27,8 +27,8 @@ struct PassStats {
   // round trip through the host: read-back, canonical order, build, upload.
   double photon_trace_s = 0, photon_readback_s = 0, photon_order_s = 0, photon_build_s = 0, photon_upload_s = 0;
   // Of order and build, the seconds the device traced the next pass's photons
-  // meanwhile; the host's wait for them before the upload (PhotonPassCounts).
-  double photon_overlap_s = 0, photon_wait_s = 0;
+  // meanwhile (PhotonPassCounts::overlap_s).
+  double photon_overlap_s = 0;
   long long photons_emitted = 0, photons_stored = 0;
   // Photon paths a user max_depth ended, their power in units of an emitted
   // photon's (kernels/shared/types.h, PHOTON_STAT_*), and paths that reached
